@@ -32,7 +32,7 @@ def main(n_worlds: int = 512, steps: int = 100) -> None:
         _, cyl, c = av.update(m.scan_m)
         e = m.relative_to_navigator() - world.slots_m
         nb = nearest_neighbours(m.range_m, m.bearing_rad, m.in_range, 3, params.connection_zone_m)
-        build_observation(e, m.heading_rad, m.speed_mps, m.yaw_rate_radps, nb, cyl, av.avoid, c - av.c_desired,
+        build_observation(e, np.zeros_like(e), m.heading_rad, m.speed_mps, m.yaw_rate_radps, nb, cyl, av.avoid, c - av.c_desired,
                           av_params.detect_range_m)
     t_av = (time.perf_counter() - t0) / steps
     print(f"{n_worlds} worlds x {params.n_followers} followers")

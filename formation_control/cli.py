@@ -6,8 +6,11 @@ import json
 import sys
 from pathlib import Path
 
-from formation_control.methods import CONTROLLERS, controller_factory
+from formation_control.avoidance.costs import COSTS
+from formation_control.methods import METHODS, controller_factory, is_method
 from formation_control.node_params import SimNodeParams
+from formation_control.training.config import DDPGConfig
+from formation_control.training.env import EnvParams
 from sim_world.metrics import METRIC_KEYS
 from sim_world.params import WorldParams, field_names, load_yaml
 
@@ -64,12 +67,14 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
     proto.setdefault("steps", 500)
     proto.setdefault("seed0", 0)
     methods = [m.strip() for m in args.methods.split(",") if m.strip()]
-    factories = {m: controller_factory(m, params) for m in methods}  # fail fast on a bad name
+    factories = {m: controller_factory(m, params) for m in methods}  # fail fast on a bad name or model
     seeds = list(range(proto["seed0"], proto["seed0"] + proto["episodes"]))
-    results = {}
+    results, recordings = {}, {}
+    record = 0 if args.results_md else None  # the figures show the first world
     for name, factory in factories.items():
         with tqdm(total=proto["steps"], desc=name, unit="step", disable=None) as bar:
-            metrics, _ = run_episodes(params, factory, seeds, proto["steps"], on_step=bar.update)
+            metrics, recordings[name] = run_episodes(params, factory, seeds, proto["steps"], record_world=record,
+                                                     on_step=bar.update)
         results[name] = {k: round(v, 6) for k, v in metrics.result().items()}
     protocol = {**proto, "protocol": args.protocol, "noise_scale": params.noise_scale,
                 "lidar_noise_std_m": params.lidar_noise_std_m, "n_followers": params.n_followers}
@@ -80,9 +85,11 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
         write_json(Path(args.json), report)
         print(f"wrote {args.json}")
     if args.results_md:
-        from formation_control.results import write_results_md
+        from formation_control.results import write_figures, write_results_md
 
-        write_results_md(Path(args.results_md), report, command=" ".join(["formation-control", *sys.argv[1:]]))
+        md = Path(args.results_md)
+        figures = write_figures(md.parent / "img" / "results", recordings, params.dt_s, seeds[0])
+        write_results_md(md, report, command=" ".join(["formation-control", *sys.argv[1:]]), figures=figures)
         print(f"wrote {args.results_md}")
     return 0
 
@@ -92,6 +99,22 @@ def format_table(results: dict[str, dict[str, float]]) -> str:
     head = f"{'method':<20}" + "".join(f"{k:>30}" for k in METRIC_KEYS)
     rows = [f"{name:<20}" + "".join(f"{r[k]:>30.4f}" for k in METRIC_KEYS) for name, r in results.items()]
     return "\n".join([head, *rows])
+
+
+def cmd_train(args: argparse.Namespace) -> int:
+    from formation_control.training.train import train
+
+    out = Path(args.out)
+    if out.exists() and any(out.iterdir()) and not args.overwrite:
+        raise ValueError(f"{out} is not empty (pass --overwrite to replace its run)")
+    steps = args.steps or DDPGConfig().total_env_steps
+    cfg = DDPGConfig(seed=args.seed, env=EnvParams(cost=args.cost, n_worlds=args.worlds), head=args.head,
+                     total_env_steps=steps, threads=args.threads,
+                     learning_starts=min(DDPGConfig().learning_starts, steps // 4))
+    summary = train(cfg, out, world_params(args.params), command=" ".join(["formation-control", *sys.argv[1:]]))
+    print(json.dumps({k: summary[k] for k in ("wall_s", "updates", "episodes", "transitions", "export_max_abs_diff")}))
+    print(f"wrote {out}/log.csv, checkpoint.pt, actor.onnx, policy.json, config.json")
+    return 0
 
 
 def cmd_demo(args: argparse.Namespace) -> int:
@@ -125,11 +148,18 @@ def cmd_bag_report(args: argparse.Namespace) -> int:
     return 0
 
 
+def method_name(name: str) -> str:
+    if not is_method(name):
+        raise argparse.ArgumentTypeError(f"'{name}' is not one of {', '.join(METHODS)} nor a model directory")
+    return name
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="formation-control", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
     sim = sub.add_parser("simulate", help="run the offline simulator with a controller; write metrics and plots")
-    sim.add_argument("--controller", default="tracking", choices=CONTROLLERS, help="controller to run (default: tracking)")
+    sim.add_argument("--controller", default="tracking", type=method_name,
+                     help=f"{', '.join(METHODS)}, or a model directory (default: tracking)")
     sim.add_argument("--steps", type=int, default=500, help="steps per episode, dt = 0.1 s (default: 500)")
     sim.add_argument("--seed", type=int, default=0, help="world seed of the first episode (default: 0)")
     sim.add_argument("--episodes", type=int, default=1, help="episodes, seeds seed..seed+N-1; plots show the first (default: 1)")
@@ -138,7 +168,8 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument("--no-gif", action="store_true", help="skip the animated GIF")
     sim.set_defaults(func=cmd_simulate)
     ev = sub.add_parser("evaluate", help="run methods on the same worlds and report the paper's metrics")
-    ev.add_argument("--methods", default=",".join(CONTROLLERS), help=f"comma-separated methods (default: {','.join(CONTROLLERS)})")
+    ev.add_argument("--methods", default=",".join(METHODS),
+                    help=f"comma-separated methods or model directories (default: {','.join(METHODS)})")
     ev.add_argument("--protocol", choices=("paper", "custom"), default="custom",
                     help="'paper' = 100 episodes x 2500 steps, seeds 0..99 (paper-notes §7); default custom")
     ev.add_argument("--episodes", type=int, help="episodes per method (custom default 10)")
@@ -152,11 +183,22 @@ def build_parser() -> argparse.ArgumentParser:
     demo.add_argument("--followers", type=int, default=4, help="number of followers (default 4)")
     demo.add_argument("--steps", type=int, default=1000, help="lockstep steps (default 1000)")
     demo.add_argument("--seed", type=int, default=0, help="world seed (default 0)")
-    demo.add_argument("--controller", default="stream-controller", choices=CONTROLLERS,
-                      help="controller run by every follower_controller node (default stream-controller)")
+    demo.add_argument("--controller", default="ddpg-stream", choices=METHODS,
+                      help="controller run by every follower_controller node (default ddpg-stream, the shipped policy)")
     demo.add_argument("--timeout", type=float, default=1800.0, help="give up after this many seconds (default 1800)")
     demo.add_argument("--out", required=True, help="output directory: bag/, metrics.json, trajectories.png, logs/")
     demo.set_defaults(func=cmd_demo)
+    tr = sub.add_parser("train", help="train a DDPG policy with one avoidance cost; export it to ONNX")
+    tr.add_argument("--cost", required=True, choices=COSTS, help="avoidance cost in the reward")
+    tr.add_argument("--seed", type=int, default=0, help="seed of worlds, networks, noise and sampling (default 0)")
+    tr.add_argument("--out", required=True, help="run directory: log.csv, checkpoint.pt, actor.onnx, policy.json, config.json")
+    tr.add_argument("--steps", type=int, help=f"vector env steps (default {DDPGConfig().total_env_steps})")
+    tr.add_argument("--worlds", type=int, default=16, help="worlds stepped together (default 16)")
+    tr.add_argument("--head", choices=("softmax", "tanh"), default=DDPGConfig().head, help="actor head: tanh (default, measured better) or softmax (the paper)")
+    tr.add_argument("--threads", type=int, default=1, help="torch and numba threads (default 1; see bench/bench_train.py)")
+    tr.add_argument("--params", help="params YAML (ROS layout, section 'sim_world'); default: paper settings")
+    tr.add_argument("--overwrite", action="store_true", help="replace the run in a non-empty --out")
+    tr.set_defaults(func=cmd_train)
     br = sub.add_parser("bag-report", help="the paper's metrics of a recorded trial (needs no ROS install)")
     br.add_argument("bag", help="rosbag2 directory (MCAP)")
     br.add_argument("--params", help="params YAML of the trial's world (for slots); default: evenly spaced slots")

@@ -1,17 +1,30 @@
-"""Named methods: ``name -> factory(world) -> controller`` for simulate and evaluate."""
+"""Named methods: ``name -> factory(world) -> controller`` for simulate, evaluate and the node.
+
+A name is a controller that needs no training (``CONTROLLERS``), a shipped policy
+(``ddpg-<cost>``, from ``models/<cost>/``), or the path of a model directory (policy.json +
+actor.onnx, e.g. a training run's output).
+"""
 from __future__ import annotations
 
+from pathlib import Path
 from typing import Callable
 
+from formation_control.policy.models import POLICY_METHODS, POLICY_PREFIX, shipped_model_dir
+from formation_control.policy.onnx_policy import CONFIG_FILE
 from formation_control.rollout import Controller
 from sim_world.params import WorldParams
 from sim_world.world import World
 
 CONTROLLERS = ("tracking", "apf-controller", "stream-controller")
+METHODS = CONTROLLERS + POLICY_METHODS
 
 
-def controller_factory(name: str, params: WorldParams) -> Callable[[World], Controller]:
-    """The factory of a controller that needs no training."""
+def is_method(name: str) -> bool:
+    return name in METHODS or (Path(name) / CONFIG_FILE).is_file()
+
+
+def controller_factory(name: str, params: WorldParams, model_dir: str | Path | None = None) -> Callable[[World], Controller]:
+    """The factory of a named controller; a policy's model is loaded (and checked) here, once."""
     if name == "tracking":
         from formation_control.controllers.tracking import TrackingController
 
@@ -24,4 +37,12 @@ def controller_factory(name: str, params: WorldParams) -> Callable[[World], Cont
         from formation_control.controllers.stream import StreamController
 
         return lambda world: StreamController(params, world.slots_m, world.geom.angles_rad)
-    raise ValueError(f"unknown method '{name}' (choose from {', '.join(CONTROLLERS)})")
+    if name.startswith(POLICY_PREFIX) or (Path(name) / CONFIG_FILE).is_file():
+        from formation_control.policy.controller import PolicyController
+        from formation_control.policy.observer import Observer
+        from formation_control.policy.onnx_policy import OnnxPolicy
+
+        path = model_dir or (shipped_model_dir(name) if name.startswith(POLICY_PREFIX) else name)
+        policy = OnnxPolicy(path, params.a_max_mps2, params.beta_max_radps2)
+        return lambda world: PolicyController(Observer(params, world.slots_m, world.geom.angles_rad), policy)
+    raise ValueError(f"unknown method '{name}' (choose from {', '.join(METHODS)}, or a model directory)")

@@ -34,7 +34,9 @@ class ControllerNodeParams:
     robot_index: int = spec(0, "This follower's index i (slot and identity in the relative measurements)", 0, 1000)
     slot_angle_deg: float = spec(0.0, "Slot angle theta_i in the world frame [deg]", -360.0, 360.0)
     formation_radius_m: float = spec(2.1, "Slot distance from the navigator [m]", 0.0, 100.0)
-    controller: str = spec("stream-controller", "'stream-controller', 'apf-controller' or 'tracking'")
+    controller: str = spec("ddpg-stream", "A shipped policy (ddpg-stream, ddpg-apf-risk, ddpg-apf-stop, ddpg-exponential), "
+                                          "'stream-controller', 'apf-controller' or 'tracking'")
+    model_dir: str = spec("", "Model directory (policy.json + actor.onnx) for a ddpg-* controller; '' = the shipped model")
     data_timeout_s: float = spec(0.5, "Publish a zero command while scan, odom or broadcast is older than this [s]", 0.01, 60.0)
     dt_s: float = spec(0.1, "Control period used to integrate accelerations into cmd_vel [s]", 1e-3, 1.0)
     v_max_mps: float = spec(0.5, "Robot maximum speed [m/s]", 0.0, 10.0)
@@ -48,5 +50,7 @@ class ControllerNodeParams:
     lidar_range_max_m: float = spec(2.0, "Resampled scans ignore returns beyond this [m]", 0.01, 100.0)
 
     def __post_init__(self) -> None:
-        if self.controller not in ("stream-controller", "apf-controller", "tracking"):
-            raise ValueError(f"controller must be stream-controller, apf-controller or tracking, got '{self.controller}'")
+        from formation_control.methods import METHODS
+
+        if self.controller not in METHODS:
+            raise ValueError(f"controller must be one of {', '.join(METHODS)}, got '{self.controller}'")

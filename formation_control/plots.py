@@ -42,11 +42,13 @@ def plot_trajectories(rec: Recording, path: Path, title: str = "") -> None:
     plt.close(fig)
 
 
-def animate_episode(rec: Recording, path: Path, dt_s: float, every: int = 5, fps: int = 10) -> None:
+def animate_episode(rec: Recording, path: Path, dt_s: float, every: int = 5, fps: int = 10,
+                    max_steps: int | None = None, size_in: float = 5.0, title: str = "", dpi: int = 100) -> None:
     """GIF of the episode around the navigator: robots, slots, obstacles, collisions in red."""
     a = rec.arrays()
-    frames = range(0, len(a["navigator_m"]), every)
-    fig, ax = plt.subplots(figsize=(5, 5))
+    end = len(a["navigator_m"]) if max_steps is None else min(len(a["navigator_m"]), max_steps + 1)
+    frames = range(0, end, every)
+    fig, ax = plt.subplots(figsize=(size_in, size_in))
 
     def draw(k: int) -> None:
         ax.clear()
@@ -62,10 +64,10 @@ def animate_episode(rec: Recording, path: Path, dt_s: float, every: int = 5, fps
         ax.set_xlim(nav[0] - 5, nav[0] + 5)
         ax.set_ylim(nav[1] - 5, nav[1] + 5)
         ax.set_aspect("equal")
-        ax.set_title(f"step {k}  t = {k * dt_s:.1f} s")
+        ax.set_title(f"{title}  step {k}  t = {k * dt_s:.1f} s".strip(), fontsize=9)
 
     anim = FuncAnimation(fig, draw, frames=frames)
-    anim.save(path, writer=PillowWriter(fps=fps))
+    anim.save(path, writer=PillowWriter(fps=fps), dpi=dpi)
     plt.close(fig)
 
 
@@ -80,6 +82,46 @@ def plot_trial(followers_m: np.ndarray, navigator_m: np.ndarray, path: Path, tit
     ax.set_ylabel("y [m]")
     ax.set_title(title)
     ax.legend(loc="best", fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+
+
+def plot_training_curves(logs: dict[str, Path], path: Path, window: int = 10) -> None:
+    """Fig. 2 analogue: per-episode tracking error of each training log (rolling mean over
+    ``window`` logged episodes) against world episodes, one line per run."""
+    import csv
+
+    fig, ax = plt.subplots(figsize=(7, 4))
+    for name, log in logs.items():
+        with open(log) as f:
+            rows = list(csv.DictReader(f))
+        x = np.array([float(r["world_episodes"]) for r in rows])
+        y = np.array([float(r["tracking_error_m"]) for r in rows])
+        k = min(window, len(y))
+        smooth = np.convolve(y, np.ones(k) / k, mode="valid")
+        ax.plot(x[k - 1:], smooth, lw=1.2, label=name)
+    ax.set_xlabel("training episodes (worlds x 250 steps)")
+    ax.set_ylabel(f"tracking error [m] (mean of {window})")
+    ax.set_yscale("log")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+
+
+def plot_error_over_time(errors_m: dict[str, np.ndarray], dt_s: float, path: Path, title: str) -> None:
+    """Fig. 3 analogue: mean over followers of ||e_i(k)|| against time, one line per method.
+    ``errors_m`` maps a method to its (T, F) errors in one world."""
+    fig, ax = plt.subplots(figsize=(8, 4))
+    for name, err in errors_m.items():
+        ax.plot(np.arange(1, len(err) + 1) * dt_s, err.mean(axis=1), lw=0.8, label=name)
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("mean tracking error [m]")
+    ax.set_title(title)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8, ncol=2)
     fig.tight_layout()
     fig.savefig(path, dpi=100)
     plt.close(fig)

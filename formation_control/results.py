@@ -1,9 +1,15 @@
 """docs/RESULTS.md, generated from an evaluation report (never typed by hand)."""
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
+from formation_control.policy.models import POLICY_METHODS, shipped_model_dir
+from formation_control.policy.onnx_policy import ModelError
+from formation_control.rollout import Recording
 from sim_world.metrics import METRIC_KEYS
+
+GIF_STEPS = 1000  # each GIF shows the first 100 s of the figures' world
 
 PAPER_TABLE2 = {  # Qiu et al., Table 2: tracking error [m], collision rate [%]
     "APF, d_risk (DRL)": (2.7704, 6.46),
@@ -12,7 +18,33 @@ PAPER_TABLE2 = {  # Qiu et al., Table 2: tracking error [m], collision rate [%]
 }
 
 
-def write_results_md(path: Path, report: dict, command: str) -> None:
+def write_figures(img_dir: Path, recordings: dict[str, Recording], dt_s: float, seed: int) -> dict[str, Path]:
+    """Fig. 2 (training curves of the shipped policies), Fig. 3 (error over time in world
+    ``seed``) and one GIF per method in that world. Returns {figure name: path}."""
+    from formation_control.plots import animate_episode, plot_error_over_time, plot_training_curves
+
+    img_dir.mkdir(parents=True, exist_ok=True)
+    figures: dict[str, Path] = {}
+    logs = {}
+    for method in POLICY_METHODS:
+        try:
+            logs[method] = shipped_model_dir(method) / "log.csv"
+        except ModelError:
+            continue
+    if logs:
+        figures["training"] = img_dir / "training_curves.png"
+        plot_training_curves(logs, figures["training"])
+    figures["error"] = img_dir / "error_over_time.png"
+    plot_error_over_time({m: r.arrays()["error_m"] for m, r in recordings.items()}, dt_s, figures["error"],
+                         f"world seed {seed}: tracking error over time")
+    for method, rec in recordings.items():
+        figures[f"gif:{method}"] = img_dir / f"{Path(method).name}.gif"
+        animate_episode(rec, figures[f"gif:{method}"], dt_s, every=10, max_steps=GIF_STEPS, size_in=3.5,
+                        title=method, dpi=60)
+    return figures
+
+
+def write_results_md(path: Path, report: dict, command: str, figures: dict[str, Path] | None = None) -> None:
     proto = report["protocol"]
     lines = [
         "# Results",
@@ -32,5 +64,19 @@ def write_results_md(path: Path, report: dict, command: str) -> None:
     lines += ["", "The paper's Table 2 for reference (its tracking error is taken as the mean over followers):", "",
               "| paper row | tracking error [m] | collision rate [%] |", "| --- | ---: | ---: |"]
     lines += [f"| {name} | {te:.4f} | {cr:.2f} |" for name, (te, cr) in PAPER_TABLE2.items()]
+    figures = figures or {}
+    rel = {k: os.path.relpath(v, path.parent) for k, v in figures.items()}
+    if "training" in rel:
+        lines += ["", "## Training curves (Fig. 2 analogue)", "",
+                  "Tracking error per training episode of the shipped policies (`models/*/log.csv`), rolling mean.",
+                  "", f"![training curves]({rel['training']})"]
+    if "error" in rel:
+        lines += ["", f"## Tracking error over time in world seed {proto['seed0']} (Fig. 3 analogue)", "",
+                  f"![tracking error over time]({rel['error']})"]
+    gifs = [(k.split(":", 1)[1], v) for k, v in rel.items() if k.startswith("gif:")]
+    if gifs:
+        lines += ["", f"## Trajectories in world seed {proto['seed0']} (first {GIF_STEPS // 10} s)", "",
+                  "| " + " | ".join(m for m, _ in gifs) + " |", "| " + " | ".join("---" for _ in gifs) + " |",
+                  "| " + " | ".join(f"![{m}]({v})" for m, v in gifs) + " |"]
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text("\n".join(lines) + "\n")

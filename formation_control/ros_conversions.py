@@ -103,3 +103,25 @@ def markers_to_bearings(msg: MarkerArray) -> tuple[np.ndarray, np.ndarray, np.nd
 
 def markers_stamp_ns(msg: MarkerArray, fallback: int = -1) -> int:
     return stamp_ns(msg.markers[0].header.stamp) if msg.markers else fallback
+
+
+def cylinders_to_markers(centre_m: np.ndarray, radius_m: np.ndarray, avoid: np.ndarray, t_ns: int, frame: str,
+                         ns: str = "virtual_cylinders") -> MarkerArray:
+    """The virtual cylinders of one robot, one CYLINDER marker per side (id 0 = LHS, 1 = RHS) in
+    its base frame; a side that is not avoiding gets a DELETE so RViz clears it.
+    ``centre_m`` (2, 2), ``radius_m`` (2,), ``avoid`` (2,)."""
+    out = MarkerArray()
+    for side in range(2):
+        mk = Marker()
+        mk.header.stamp.sec, mk.header.stamp.nanosec = t_ns // 1_000_000_000, t_ns % 1_000_000_000
+        mk.header.frame_id, mk.ns, mk.id = frame, ns, side
+        mk.type = Marker.CYLINDER
+        mk.action = Marker.ADD if avoid[side] else Marker.DELETE
+        if avoid[side]:
+            mk.pose.position.x, mk.pose.position.y = float(centre_m[side, 0]), float(centre_m[side, 1])
+            mk.pose.orientation.w = 1.0
+            mk.scale.x = mk.scale.y = float(2 * radius_m[side])
+            mk.scale.z = 0.2
+            mk.color.a, mk.color.r, mk.color.b = 0.5, float(side == 0), float(side == 1)
+        out.markers.append(mk)
+    return out

@@ -1,4 +1,4 @@
-"""ros2 launch formation_control formation.launch.py followers:=4 seed:=0 steps:=1000"""
+"""ros2 launch formation_control formation.launch.py followers:=4 seed:=0 steps:=1000 controller:=ddpg-stream"""
 from launch import LaunchDescription
 from launch.actions import DeclareLaunchArgument, OpaqueFunction
 from launch.substitutions import LaunchConfiguration
@@ -9,6 +9,7 @@ def nodes(context):
     n = int(LaunchConfiguration("followers").perform(context))
     seed = int(LaunchConfiguration("seed").perform(context))
     steps = int(LaunchConfiguration("steps").perform(context))
+    controller = LaunchConfiguration("controller").perform(context)
     slots = [360.0 * i / n for i in range(n)]
     world = {"n_followers": n, "slot_angles_deg": slots}
     out = [
@@ -20,7 +21,8 @@ def nodes(context):
     for i in range(n):
         out.append(Node(package="formation_control", executable="follower_controller", namespace=f"robot_{i}",
                         name="follower_controller",
-                        parameters=[{"robot_index": i, "slot_angle_deg": slots[i], "use_sim_time": True}]))
+                        parameters=[{"robot_index": i, "slot_angle_deg": slots[i], "controller": controller,
+                                     "use_sim_time": True}]))
     return out
 
 
@@ -29,5 +31,7 @@ def generate_launch_description() -> LaunchDescription:
         DeclareLaunchArgument("followers", default_value="4"),
         DeclareLaunchArgument("seed", default_value="0"),
         DeclareLaunchArgument("steps", default_value="0"),
+        DeclareLaunchArgument("controller", default_value="ddpg-stream",
+                              description="ddpg-<cost> (shipped policy), stream-controller, apf-controller or tracking"),
         OpaqueFunction(function=nodes),
     ])

@@ -5,7 +5,8 @@ follower_controller:
     robot_index: 0
     slot_angle_deg: 0.0
     formation_radius_m: 2.1
-    controller: stream-controller
+    controller: ddpg-stream
+    model_dir: ""
     data_timeout_s: 0.5
     dt_s: 0.1
     v_max_mps: 0.5

@@ -1,18 +1,21 @@
 """The fixed-width observation of eq. (10), one layout for training, evaluation and the node.
 
-Layout version 1 (``OBS_LAYOUT``; width 6 + 2K + 12 + 6 + 4 with K nearest neighbours):
+Layout version 2 (``OBS_LAYOUT_VERSION``; width 6 + 2K + 12 + 6 + 4 with K nearest neighbours):
 
 | block | entries | absent default |
 | --- | --- | --- |
-| e | e_x, e_y [m] (world frame) | 0, 0 (navigator not heard) |
-| own | cos alpha, sin alpha, v [m/s], omega [rad/s] | - |
+| e | e_x, e_y [m] in the robot frame (e rotated by -alpha) | dead-reckoned while the navigator is not heard |
+| own | v0_x, v0_y [m/s] estimated navigator velocity in the robot frame, v [m/s], omega [rad/s] | 0 before the first estimate |
 | P_i | K x (range [m], bearing [rad]) to the nearest neighbours, nearest first | (connection zone, 0) |
 | P_sensor | per side (LHS, RHS) x (start, m, end) x (range [m], angle [rad]) | (detect range, 0) |
 | o_cyl | per side x (x_cyl, y_cyl, r) [m] in the robot frame | (0, 0, 0) |
 | stream | per side x (avoid flag, c - c_desired) | (0, 0) |
 
-alpha enters as (cos, sin) so the observation is continuous across +/-pi; the stream block is
-an addition to eq. (10): the avoidance cost depends on it, so the policy is given it.
+Version 1 gave e in the world frame beside (cos alpha, sin alpha); version 2 gives the same
+information (e, alpha) without the world's rotation, which the policy then need not learn, and
+adds the navigator velocity the tracking law also uses (a follower estimates it from its own
+measurements). The stream block is an addition to eq. (10): the avoidance cost depends on it,
+so the policy is given it.
 """
 from __future__ import annotations
 
@@ -20,7 +23,7 @@ import numpy as np
 
 from formation_control.avoidance.cylinder import Cylinders
 
-OBS_LAYOUT_VERSION = 1
+OBS_LAYOUT_VERSION = 2
 
 
 def obs_layout(n_neighbours: int) -> list[tuple[str, int]]:
@@ -46,15 +49,24 @@ def nearest_neighbours(range_m: np.ndarray, bearing_rad: np.ndarray, in_range: n
     return np.stack([np.where(present, r, absent_range_m), np.where(present, b, 0.0)], axis=-1).reshape(*r.shape[:-1], 2 * k)
 
 
+def to_robot_frame(vec: np.ndarray, heading_rad: np.ndarray) -> np.ndarray:
+    """World-frame vectors (..., 2) rotated into the frame of robots with heading (...)."""
+    c, s = np.cos(heading_rad), np.sin(heading_rad)
+    return np.stack([c * vec[..., 0] + s * vec[..., 1], -s * vec[..., 0] + c * vec[..., 1]], axis=-1)
+
+
 def build_observation(
-    e_m: np.ndarray, heading_rad: np.ndarray, speed_mps: np.ndarray, yaw_rate_radps: np.ndarray,
-    neighbours: np.ndarray, cyl: Cylinders, avoid: np.ndarray, c_error: np.ndarray, detect_range_m: float,
+    e_m: np.ndarray, nav_velocity_mps: np.ndarray, heading_rad: np.ndarray, speed_mps: np.ndarray,
+    yaw_rate_radps: np.ndarray, neighbours: np.ndarray, cyl: Cylinders, avoid: np.ndarray, c_error: np.ndarray,
+    detect_range_m: float,
 ) -> np.ndarray:
-    """Concatenate the blocks of ``obs_layout`` into (W, F, width) float32."""
+    """Concatenate the blocks of ``obs_layout`` into (W, F, width) float32. ``e_m`` and
+    ``nav_velocity_mps`` (W, F, 2) are in the world frame."""
     rays = np.where(avoid[..., None, None], cyl.rays, np.array([detect_range_m, 0.0]))  # (W, F, 2, 3, 2)
+    v0 = to_robot_frame(nav_velocity_mps, heading_rad)
     blocks = [
-        np.nan_to_num(e_m, nan=0.0),
-        np.stack([np.cos(heading_rad), np.sin(heading_rad), speed_mps, yaw_rate_radps], axis=-1),
+        to_robot_frame(np.nan_to_num(e_m, nan=0.0), heading_rad),
+        np.stack([v0[..., 0], v0[..., 1], speed_mps, yaw_rate_radps], axis=-1),
         neighbours,
         rays.reshape(*rays.shape[:-3], 12),
         np.concatenate([cyl.centre_m, cyl.radius_m[..., None]], axis=-1).reshape(*avoid.shape[:-1], 6),

@@ -49,6 +49,7 @@ class StreamController:
         self.tracking = TrackingController(world, slots_m, tracking)
         self.avoidance = StreamAvoidance(avoidance or AvoidanceParams(), angles_rad)
         self._ahead = np.abs(np.asarray(angles_rad)) <= np.radians(self.gains.brake_cone_deg)  # (B,)
+        self.cylinders = None  # the last step's (Cylinders, avoid flags (W, F, 2)), for display
 
     def reset(self) -> None:
         self.tracking.reset()
@@ -59,6 +60,7 @@ class StreamController:
         desired, _ = self.tracking.desired_velocity(m)
         _, cyl, c = self.avoidance.update(m.scan_m)
         avoid = self.avoidance.avoid  # (W, F, 2)
+        self.cylinders = (cyl, avoid)
         offset = flow_direction(cyl.centre_m, cyl.radius_m) + g.k_stream * (self.avoidance.c_desired - c)
         offset = np.clip(offset, -g.max_offset_rad, g.max_offset_rad)
         pm = np.where(avoid, cyl.shortest_m, np.inf)

@@ -2,7 +2,7 @@
 
 Subscribes ``scan`` (any LaserScan geometry, resampled to the controller's), ``odom``,
 ``relative_agents`` and ``/navigator/bearings``; runs stream avoidance and a controller
-(the core's, for W = F = 1); publishes ``cmd_accel`` (AccelStamped: the paper's inputs),
+(the core's, for W = F = 1: a shipped ONNX policy through ONNX Runtime, or a classical one); publishes ``cmd_accel`` (AccelStamped: the paper's inputs),
 ``cmd_vel`` (Twist: accelerations integrated over dt and clipped to the limits) and its
 virtual cylinders (``cylinders``, MarkerArray). A step runs when scan, odom, relative and
 bearings of the same stamp have arrived; a zero command goes out while any of them is older
@@ -26,6 +26,7 @@ from formation_control.nodes.runner import RELIABLE, run_node
 from formation_control.ros_conversions import (
     markers_stamp_ns,
     markers_to_bearings,
+    cylinders_to_markers,
     odometry_to_state,
     scan_to_ranges,
     stamp_ns,
@@ -59,7 +60,8 @@ class FollowerControllerNode(Node):
                                  math.radians(p.lidar_angle_increment_deg), 0.0, p.lidar_range_max_m)
         slot = p.formation_radius_m * np.array([[math.cos(math.radians(p.slot_angle_deg)),
                                                  math.sin(math.radians(p.slot_angle_deg))]])
-        self.controller = controller_factory(p.controller, self.world_params)(_OneRobotWorld(slot, self.geom))
+        factory = controller_factory(p.controller, self.world_params, model_dir=p.model_dir or None)  # ModelError exits
+        self.controller = factory(_OneRobotWorld(slot, self.geom))
         self.controller.reset()
         self.latest: dict[str, tuple[int, object]] = {}
         self.last_ns = -1
@@ -75,7 +77,8 @@ class FollowerControllerNode(Node):
         self.create_subscription(MarkerArray, "/navigator/bearings", lambda m: self.on_input("bearings", markers_stamp_ns(m), m),
                                  RELIABLE)
         self.create_timer(0.1, self.watchdog)
-        self.get_logger().info(f"robot {p.robot_index}: {p.controller}, slot {p.slot_angle_deg} deg")
+        model = f" ({p.model_dir})" if p.model_dir else ""
+        self.get_logger().info(f"robot {p.robot_index}: {p.controller}{model}, slot {p.slot_angle_deg} deg")
 
     def on_input(self, name: str, t_ns: int, msg) -> None:
         self.latest[name] = (t_ns, msg)
@@ -111,6 +114,11 @@ class FollowerControllerNode(Node):
         a = float(np.clip(u[0], -self.p.a_max_mps2, self.p.a_max_mps2))
         beta = float(np.clip(u[1], -self.p.beta_max_radps2, self.p.beta_max_radps2))
         self.publish(t_ns, a, beta, float(m.speed_mps[0, 0]), float(m.yaw_rate_radps[0, 0]))
+        cylinders = getattr(self.controller, "cylinders", None)
+        if cylinders is not None and self.pub_cyl.get_subscription_count() > 0:
+            cyl, avoid = cylinders
+            self.pub_cyl.publish(cylinders_to_markers(cyl.centre_m[0, 0], cyl.radius_m[0, 0], avoid[0, 0], t_ns,
+                                                      f"robot_{self.p.robot_index}/base_link"))
 
     def publish(self, t_ns: int, a: float, beta: float, v: float, omega: float) -> None:
         cmd = AccelStamped()

@@ -4,6 +4,7 @@ from __future__ import annotations
 from typing import Callable
 
 import rclpy
+from rclpy.exceptions import ParameterException
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
@@ -13,8 +14,9 @@ RELIABLE = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE)
 
 def run_node(make_node: Callable[[], Node], name: str, args: list[str] | None = None,
              before_destroy: Callable[[Node], None] | None = None) -> None:
-    """Spin a node until shutdown; exit 2 with a one-line reason on a bad parameter
-    (ValueError), or with the code of a SystemExit the node raised."""
+    """Spin a node until shutdown; exit 2 with a one-line reason on a bad parameter (rclpy's
+    range and type checks, or our ValueError, ModelError included), or with the code of a
+    SystemExit the node raised."""
     rclpy.init(args=args)  # rclpy turns SIGINT and SIGTERM into a shutdown
     node = None
     code = 0
@@ -25,7 +27,7 @@ def run_node(make_node: Callable[[], Node], name: str, args: list[str] | None = 
         pass
     except SystemExit as exc:
         code = int(exc.code or 0)
-    except ValueError as exc:
+    except (ValueError, ParameterException) as exc:
         print(f"{name}: error: {exc}", flush=True)
         code = 2
     finally:

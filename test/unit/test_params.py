@@ -6,7 +6,8 @@ import yaml
 from formation_control.node_params import ControllerNodeParams, NavigatorNodeParams, SimNodeParams
 from sim_world.params import WorldParams, field_names, from_mapping, param_specs
 
-PARAMS_DIR = Path(__file__).resolve().parents[2] / "params"
+ROOT = Path(__file__).resolve().parents[2]
+PARAMS_DIR = ROOT / "params"
 
 
 def yaml_section(name):
@@ -47,3 +48,13 @@ def test_slot_count_must_match_followers():
     with pytest.raises(ValueError, match="slot_angles_deg"):
         WorldParams(n_followers=3)
     assert len(WorldParams(n_followers=3, slot_angles_deg=()).slot_angles_rad) == 3
+
+
+def test_interfaces_doc_lists_every_parameter():
+    """docs/INTERFACES.md carries the tables docs/make_parameter_tables.py generates today."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("tables", ROOT / "docs" / "make_parameter_tables.py")
+    tables = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(tables)
+    assert tables.tables() in (ROOT / "docs" / "INTERFACES.md").read_text(), "run python docs/make_parameter_tables.py"

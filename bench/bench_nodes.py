@@ -1,0 +1,139 @@
+"""ROS node figures: controller compute per step, scan -> cmd latency through DDS between
+processes, lockstep steps/s of the whole trial for 4 and 8 followers, RSS per node process.
+
+Targets (issue 5): compute p99 <= 1 ms, scan -> cmd p99 <= 5 ms, controller node RSS <= 150 MB.
+Run alone: the figures are for this machine with nothing else running.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import re
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+from datetime import datetime
+from pathlib import Path
+
+import numpy as np
+
+from formation_control.demo import run_trial
+from formation_control.methods import controller_factory
+from sim_world.params import WorldParams
+from sim_world.world import World
+
+
+def compute_times_s(controller: str, steps: int) -> np.ndarray:
+    """The core step of one follower_controller (W = F = 1), on measurements of a real rollout."""
+    params = WorldParams(n_followers=1, slot_angles_deg=())
+    world = World(params, [0])
+    ctrl = controller_factory(controller, params)(world)
+    ctrl.reset()
+    m = world.measure()
+    times = []
+    for _ in range(steps):
+        t0 = time.perf_counter()
+        u = ctrl.act(m)
+        times.append(time.perf_counter() - t0)
+        world.step(u)
+        m = world.measure()
+    return np.array(times[10:])  # skip the first calls (allocation, numba dispatch)
+
+
+def latency_s(controller: str, seconds: float) -> np.ndarray:
+    """Scan published -> command received, through a follower_controller in its own process."""
+    import rclpy
+
+    from formation_control.nodes.probe import ControllerProbe
+
+    proc = subprocess.Popen([sys.executable, "-m", "formation_control.nodes.follower_controller_node", "--ros-args",
+                             "-r", "__ns:=/robot_0", "-p", f"controller:={controller}"],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    rclpy.init()
+    probe = ControllerProbe()
+    try:
+        probe.wait_matched()
+        probe.run(1.0, rate_hz=20.0)  # warm up
+        probe.commands.clear()
+        probe.run(seconds, rate_hz=20.0)
+        return probe.latencies_s()
+    finally:
+        probe.close()
+        rclpy.try_shutdown()
+        proc.terminate()
+        proc.wait(timeout=20)
+
+
+def node_rss_mb(stop: threading.Event, peak: dict[str, float]) -> None:
+    """Sample VmRSS of every formation_control node process until ``stop``; keep each one's peak."""
+    while not stop.is_set():
+        for pid in os.listdir("/proc"):
+            if not pid.isdigit():
+                continue
+            try:
+                cmd = Path(f"/proc/{pid}/cmdline").read_bytes().split(b"\0")
+                status = Path(f"/proc/{pid}/status").read_text()
+            except OSError:
+                continue
+            mods = [c.decode() for c in cmd if c.startswith(b"formation_control.nodes.")]
+            rss = re.search(r"VmRSS:\s+(\d+) kB", status)
+            if mods and rss:
+                name = mods[0].rsplit(".", 1)[1]
+                if "__ns:=" in " ".join(c.decode(errors="replace") for c in cmd):
+                    name += " (each)"
+                peak[name] = max(peak.get(name, 0.0), int(rss.group(1)) / 1024)
+        stop.wait(0.2)
+
+
+def lockstep_rate(followers: int, steps: int, controller: str) -> tuple[float, dict[str, float]]:
+    """Steps/s of a lockstep trial between its 'step 100 done' and last 'step N done' log lines."""
+    peak: dict[str, float] = {}
+    stop = threading.Event()
+    sampler = threading.Thread(target=node_rss_mb, args=(stop, peak), daemon=True)
+    sampler.start()
+    with tempfile.TemporaryDirectory() as tmp:
+        try:
+            run_trial(followers, steps, 0, Path(tmp), controller, timeout_s=600)
+        finally:
+            stop.set()
+            sampler.join()
+        text = (Path(tmp) / "logs" / "sim_world.log").read_text()
+    stamps = {int(k): float(t) for t, k in re.findall(r"\[(\d+\.\d+)\] \[sim_world\]: step (\d+) done", text)}
+    first, last = min(stamps), max(stamps)
+    return (last - first) / (stamps[last] - stamps[first]), peak
+
+
+def pct(x: np.ndarray) -> str:
+    return f"p50 {1e3 * np.percentile(x, 50):7.3f} ms   p99 {1e3 * np.percentile(x, 99):7.3f} ms   (n = {len(x)})"
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--controller", default="ddpg-stream", help="controller of the nodes (default ddpg-stream)")
+    parser.add_argument("--steps", type=int, default=500, help="lockstep trial steps (default 500)")
+    parser.add_argument("--json", help="write the figures to this file")
+    args = parser.parse_args()
+    os.environ.setdefault("ROS_DOMAIN_ID", str(150 + os.getpid() % 50))
+    os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+    print(f"{datetime.now():%Y-%m-%d %H:%M}, {os.cpu_count()} cores, controller {args.controller}")
+    compute = compute_times_s(args.controller, 2000)
+    print(f"controller compute per step      {pct(compute)}")
+    lat = latency_s(args.controller, 15.0)
+    print(f"scan -> cmd through DDS          {pct(lat)}")
+    figures = {"compute_p50_ms": 1e3 * np.percentile(compute, 50), "compute_p99_ms": 1e3 * np.percentile(compute, 99),
+               "latency_p50_ms": 1e3 * np.percentile(lat, 50), "latency_p99_ms": 1e3 * np.percentile(lat, 99)}
+    for n in (4, 8):
+        rate, rss = lockstep_rate(n, args.steps, args.controller)
+        print(f"lockstep trial, {n} followers     {rate:7.1f} steps/s")
+        print("  peak RSS per node process       " + ", ".join(f"{k} {v:.0f} MB" for k, v in sorted(rss.items())))
+        figures[f"lockstep_steps_per_s_{n}"] = rate
+        figures[f"rss_mb_{n}"] = rss
+    if args.json:
+        Path(args.json).write_text(json.dumps(figures, indent=2, sort_keys=True) + "\n")
+
+
+if __name__ == "__main__":
+    main()

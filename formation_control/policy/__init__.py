@@ -1,0 +1,1 @@
+"""Running trained policies without torch: the observer and the ONNX Runtime actor."""

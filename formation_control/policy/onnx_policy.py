@@ -1,0 +1,78 @@
+"""A trained actor through ONNX Runtime (no torch), and the checks that refuse a mismatched model.
+
+A model directory holds ``actor.onnx`` and ``policy.json`` (written by the trainer's export):
+the observation layout version and width the actor was trained on, and the action mapping
+(the ONNX graph already outputs [a m/s^2, beta rad/s^2] within the limits named there).
+"""
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+
+from formation_control.avoidance.observation import OBS_LAYOUT_VERSION, obs_width
+
+POLICY_FORMAT = "formation_control.policy/1"
+MODEL_FILE, CONFIG_FILE = "actor.onnx", "policy.json"
+
+
+class ModelError(ValueError):
+    """A model that is missing or does not fit this code or these robot limits (one-line message)."""
+
+
+def read_policy_config(model_dir: str | Path) -> dict:
+    path = Path(model_dir) / CONFIG_FILE
+    if not path.is_file():
+        raise ModelError(f"no policy config at {path}")
+    try:
+        config = json.loads(path.read_text())
+    except json.JSONDecodeError as exc:
+        raise ModelError(f"{path} is not valid JSON ({exc.msg}, line {exc.lineno})") from None
+    if config.get("format") != POLICY_FORMAT:
+        raise ModelError(f"{path}: format '{config.get('format')}' is not '{POLICY_FORMAT}'")
+    return config
+
+
+def check_compatible(config: dict, a_max_mps2: float, beta_max_radps2: float) -> None:
+    """Raise ModelError unless the model's observation layout and action limits match ours."""
+    obs = config["observation"]
+    if obs["layout_version"] != OBS_LAYOUT_VERSION:
+        raise ModelError(f"model observation layout v{obs['layout_version']}, this code builds v{OBS_LAYOUT_VERSION}")
+    if obs["width"] != obs_width(obs["n_neighbours"]):
+        raise ModelError(f"model observation width {obs['width']} != {obs_width(obs['n_neighbours'])} of layout v{OBS_LAYOUT_VERSION}")
+    act = config["action"]
+    for name, ours in (("a_max_mps2", a_max_mps2), ("beta_max_radps2", beta_max_radps2)):
+        if not math.isclose(act[name], ours, rel_tol=1e-6):
+            raise ModelError(f"model trained for {name} = {act[name]}, this robot has {ours}")
+
+
+class OnnxPolicy:
+    """obs (N, D) float32 -> [a, beta] (N, 2), one ONNX Runtime session on one thread."""
+
+    def __init__(self, model_dir: str | Path, a_max_mps2: float, beta_max_radps2: float) -> None:
+        import onnxruntime as ort
+
+        self.config = read_policy_config(model_dir)
+        check_compatible(self.config, a_max_mps2, beta_max_radps2)
+        path = Path(model_dir) / MODEL_FILE
+        if not path.is_file():
+            raise ModelError(f"no ONNX model at {path}")
+        opts = ort.SessionOptions()
+        opts.intra_op_num_threads = opts.inter_op_num_threads = 1
+        try:
+            self.session = ort.InferenceSession(str(path), opts, providers=["CPUExecutionProvider"])
+        except Exception as exc:  # onnxruntime raises its own untyped errors for a corrupt file
+            raise ModelError(f"cannot load {path}: {str(exc).splitlines()[0]}") from None
+        inp, = self.session.get_inputs()
+        width = self.config["observation"]["width"]
+        if inp.shape[-1] != width:
+            raise ModelError(f"{path} takes {inp.shape[-1]} inputs, its config says {width}")
+        self.input_name = inp.name
+        self.width = width
+
+    def __call__(self, obs: np.ndarray) -> np.ndarray:
+        flat = np.ascontiguousarray(obs.reshape(-1, self.width), dtype=np.float32)
+        out, = self.session.run(None, {self.input_name: flat})
+        return out.reshape(*obs.shape[:-1], 2).astype(np.float64)

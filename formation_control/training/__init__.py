@@ -1,0 +1,1 @@
+"""DDPG training (needs torch): environment, replay buffer, networks, the loop, ONNX export."""

@@ -1,0 +1,36 @@
+"""Hyper-parameters of a training run: one dataclass, written beside every model.
+
+From the paper (Table 1, paper-notes §5): FC (64, 128, 128), actor lr 1e-4, critic lr 1e-3,
+batch 1024, 250-step episodes. Everything else the paper leaves open is decided here.
+"""
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field
+
+from formation_control.training.env import EnvParams
+from sim_world.params import spec
+
+
+@dataclass(frozen=True)
+class DDPGConfig:
+    seed: int = spec(0, "Seed of the worlds, the networks, the noise and the sampling", 0, 2**31 - 1)
+    env: EnvParams = field(default_factory=EnvParams)
+    total_env_steps: int = spec(80_000, "Vector steps (each = n_worlds x n_followers transitions)", 1, 10**9)
+    hidden: tuple = spec((64, 128, 128), "Hidden layers of actor and critic (paper)")
+    head: str = spec("tanh", "Actor head: tanh (measured better) or softmax (the paper)")
+    actor_lr: float = spec(1e-4, "Actor learning rate, Adam (paper)", 0.0, 1.0)
+    critic_lr: float = spec(1e-3, "Critic learning rate, Adam (paper)", 0.0, 1.0)
+    batch_size: int = spec(1024, "Minibatch of follower transitions (paper)", 1, 10**6)
+    gamma: float = spec(0.98, "Discount (not in the paper)", 0.0, 1.0)
+    tau: float = spec(0.005, "Polyak factor of the target networks", 0.0, 1.0)
+    buffer_size: int = spec(1_000_000, "Replay capacity in follower transitions", 1, 10**8)
+    learning_starts: int = spec(1_000, "Vector steps of random actions before learning", 0, 10**9)
+    updates_per_step: int = spec(1, "Gradient updates per vector step", 1, 1000)
+    exploration_std: float = spec(0.2, "Std of the Gaussian noise on the normalised action", 0.0, 10.0)
+    grad_clip: float = spec(10.0, "Max gradient norm of either network", 0.0, 1e6)
+    threads: int = spec(1, "torch and numba threads", 1, 256)
+    log_every_episodes: int = spec(1, "CSV row every this many episodes", 1, 10**6)
+    checkpoint_every_episodes: int = spec(20, "Checkpoint every this many episodes", 1, 10**6)
+
+    def to_dict(self) -> dict:
+        return asdict(self)

@@ -1,0 +1,105 @@
+"""The vectorised training environment: W worlds x F followers, one shared-policy agent per follower.
+
+numpy only (no torch, no ROS). Actions are the paper's inputs [a m/s^2, beta rad/s^2] per
+follower; each follower's reward is -(tracking cost eq. 7 + the chosen avoidance cost), both
+at the state the action led to, times ``reward_scale`` (a positive scale leaves the optimal
+policy unchanged and keeps the critic's targets near 1).
+
+Episodes: every world is truncated after ``episode_steps`` (the paper's 250) and all worlds
+restart together. The task has no terminal state (a collision does not end an episode, as
+in the evaluation), so ``terminated`` is always False and the learner bootstraps through
+truncation from ``info["final_obs"]``, as Stable-Baselines3 does with timeouts. Episode j
+of a run with seed s uses world seeds 10^6 (s + 1) + j W + w: never the evaluation's 0..99.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from formation_control.avoidance.costs import COSTS, apf_cost, exponential_cost, stream_cost, tracking_cost
+from formation_control.avoidance.observation import obs_width
+from formation_control.policy.observer import N_NEIGHBOURS, Observation, Observer
+from sim_world.params import WorldParams, spec
+from sim_world.world import World
+
+
+@dataclass(frozen=True)
+class EnvParams:
+    cost: str = spec("stream", "Avoidance cost: stream, apf-risk, apf-stop or exponential")
+    n_worlds: int = spec(16, "Worlds stepped together", 1, 4096)
+    episode_steps: int = spec(250, "Steps before truncation (paper: 250)", 1, 100000)
+    reward_scale: float = spec(0.1, "Reward = -scale * (tracking cost + avoidance cost)", 1e-6, 1e6)
+    start_jitter_m: float = spec(1.0, "Followers start up to this far from their slots (uniform disc) [m]", 0.0, 10.0)
+    apf_gain: float = spec(1.0, "Gain of the APF cost", 0.0, 1e6)
+    exp_gain: float = spec(1.0, "Gain of the exponential cost", 0.0, 1e6)
+    exp_scale_m: float = spec(0.2, "Length scale of the exponential cost [m]", 1e-6, 100.0)
+
+    def __post_init__(self) -> None:
+        if self.cost not in COSTS:
+            raise ValueError(f"cost must be one of {', '.join(COSTS)}, got '{self.cost}'")
+
+
+def train_world_seeds(seed: int, episode: int, n_worlds: int) -> list[int]:
+    base = 10**6 * (seed + 1) + episode * n_worlds
+    return list(range(base, base + n_worlds))
+
+
+def avoidance_cost(env: EnvParams, world: WorldParams, ob: Observation, scan_m: np.ndarray, observer: Observer) -> np.ndarray:
+    """The chosen avoidance cost per follower (W, F)."""
+    av = observer.avoidance_params
+    if env.cost == "stream":
+        return stream_cost(ob.avoid, ob.c, ob.c_desired, ob.cylinders, av.d_risk_m, av.min_ray_m)
+    if env.cost == "apf-risk":
+        return apf_cost(scan_m, world.d_risk_m, env.apf_gain, av.min_ray_m)
+    if env.cost == "apf-stop":
+        return apf_cost(scan_m, world.d_stop_m, env.apf_gain, av.min_ray_m)
+    return exponential_cost(scan_m, world.lidar_range_max_m, env.exp_gain, env.exp_scale_m)
+
+
+class FormationVecEnv:
+    """reset() -> obs (W, F, D); step(action (W, F, 2)) -> obs, reward, terminated, truncated, info."""
+
+    def __init__(self, world: WorldParams, env: EnvParams, seed: int) -> None:
+        self.world_params, self.env, self.seed = world, env, seed
+        self.n_worlds, self.n_followers = env.n_worlds, world.n_followers
+        self.obs_width = obs_width(N_NEIGHBOURS)
+        self.episode = -1
+        self._jitter_rng = np.random.default_rng([seed, 7])
+        self.world: World | None = None
+        self.observer: Observer | None = None
+
+    def reset(self) -> np.ndarray:
+        self.episode += 1
+        self.world = World(self.world_params, train_world_seeds(self.seed, self.episode, self.n_worlds))
+        w = self.world
+        if self.env.start_jitter_m > 0:
+            shape = (self.n_worlds, self.n_followers)
+            r = self.env.start_jitter_m * np.sqrt(self._jitter_rng.random(shape))
+            phi = 2 * np.pi * self._jitter_rng.random(shape)
+            w.state[..., 0] += r * np.cos(phi)
+            w.state[..., 1] += r * np.sin(phi)
+        if self.observer is None:
+            self.observer = Observer(self.world_params, w.slots_m, w.geom.angles_rad)
+        self.observer.reset()
+        self.steps = 0
+        return self.observer.observe(w.measure()).obs
+
+    def step(self, action: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict]:
+        w = self.world
+        contact = w.step(action)
+        m = w.measure()
+        ob = self.observer.observe(m)
+        e_true = w.tracking_error()  # (W, F, 2) the evaluation's e, from the simulator
+        cost = tracking_cost(e_true) + avoidance_cost(self.env, self.world_params, ob, m.scan_m, self.observer)
+        reward = -self.env.reward_scale * cost
+        self.steps += 1
+        shape = (self.n_worlds, self.n_followers)
+        terminated = np.zeros(shape, dtype=bool)
+        truncated = np.full(shape, self.steps >= self.env.episode_steps)
+        info = {"tracking_error_m": np.linalg.norm(e_true, axis=-1), "contact": contact}
+        obs = ob.obs
+        if truncated.any():
+            info["final_obs"] = obs
+            obs = self.reset()
+        return obs, reward, terminated, truncated, info

@@ -1,0 +1,47 @@
+"""Export the actor alone to ONNX, write policy.json beside it, and check ONNX Runtime == torch."""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from formation_control.avoidance.observation import OBS_LAYOUT_VERSION, obs_layout, obs_width
+from formation_control.policy.observer import N_NEIGHBOURS
+from formation_control.policy.onnx_policy import CONFIG_FILE, MODEL_FILE, POLICY_FORMAT, OnnxPolicy
+from formation_control.training.networks import Actor, ScaledActor
+from sim_world.params import WorldParams
+
+
+def policy_config(head: str, world: WorldParams, training: dict, command: str) -> dict:
+    return {
+        "format": POLICY_FORMAT,
+        "observation": {"layout_version": OBS_LAYOUT_VERSION, "width": obs_width(N_NEIGHBOURS),
+                        "n_neighbours": N_NEIGHBOURS, "blocks": obs_layout(N_NEIGHBOURS)},
+        "action": {"outputs": ["a_mps2", "beta_radps2"], "head": head,
+                   "mapping": ("a = (2 u0 - 1) a_max, beta = (u1 - u2) beta_max, u = softmax(z)" if head == "softmax"
+                               else "a = tanh(z0) a_max, beta = tanh(z1) beta_max"),
+                   "a_max_mps2": world.a_max_mps2, "beta_max_radps2": world.beta_max_radps2},
+        "onnx": {"file": MODEL_FILE, "input": "obs", "output": "action"},
+        "training": training,
+        "command": command,
+    }
+
+
+def export_policy(actor: Actor, world: WorldParams, out_dir: Path, training: dict, command: str,
+                  rng: np.random.Generator) -> float:
+    """Write actor.onnx and policy.json to ``out_dir``; return max |ONNX - torch| over random observations."""
+    out_dir.mkdir(parents=True, exist_ok=True)
+    scaled = ScaledActor(actor, world.a_max_mps2, world.beta_max_radps2).eval()
+    width = obs_width(N_NEIGHBOURS)
+    example = torch.zeros(2, width)
+    torch.onnx.export(scaled, (example,), str(out_dir / MODEL_FILE), input_names=["obs"], output_names=["action"],
+                      dynamic_shapes={"obs": {0: torch.export.Dim("batch")}}, external_data=False, verbose=False)
+    config = policy_config(actor.head, world, training, command)
+    (out_dir / CONFIG_FILE).write_text(json.dumps(config, indent=2) + "\n")
+    obs = rng.normal(0.0, 2.0, size=(256, width)).astype(np.float32)
+    with torch.no_grad():
+        ref = scaled(torch.from_numpy(obs)).numpy()
+    got = OnnxPolicy(out_dir, world.a_max_mps2, world.beta_max_radps2)(obs)
+    return float(np.max(np.abs(got - ref)))

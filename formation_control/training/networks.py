@@ -1,0 +1,63 @@
+"""Actor and critic of the paper: FC (64, 128, 128) with ReLU, one of each shared by all followers.
+
+The actor outputs a normalised action in [-1, 1]^2, (a / a_max, beta / beta_max):
+- ``softmax`` head (the paper): u = softmax(z), z in R^3; a_n = 2 u0 - 1, beta_n = u1 - u2.
+  The paper maps a = u0 and beta = u1 - u2 "to a proper value"; centring a makes braking
+  reachable. The simplex couples the two: |beta_n| <= (1 - a_n) / 2.
+- ``tanh`` head: (a_n, beta_n) = tanh(z), z in R^2.
+``ScaledActor`` multiplies by the limits; that is the graph exported to ONNX.
+"""
+from __future__ import annotations
+
+import torch
+from torch import nn
+
+HEADS = ("softmax", "tanh")
+
+
+def mlp(n_in: int, hidden: tuple[int, ...], n_out: int) -> nn.Sequential:
+    layers: list[nn.Module] = []
+    for h in hidden:
+        layers += [nn.Linear(n_in, h), nn.ReLU()]
+        n_in = h
+    layers.append(nn.Linear(n_in, n_out))
+    return nn.Sequential(*layers)
+
+
+class Actor(nn.Module):
+    def __init__(self, obs_width: int, hidden: tuple[int, ...], head: str) -> None:
+        super().__init__()
+        if head not in HEADS:
+            raise ValueError(f"head must be one of {', '.join(HEADS)}, got '{head}'")
+        self.head = head
+        self.net = mlp(obs_width, hidden, 3 if head == "softmax" else 2)
+
+    def forward(self, obs: torch.Tensor) -> torch.Tensor:
+        z = self.net(obs)
+        if self.head == "tanh":
+            return torch.tanh(z)
+        u = torch.softmax(z, dim=-1)
+        return torch.stack([2.0 * u[..., 0] - 1.0, u[..., 1] - u[..., 2]], dim=-1)
+
+
+class Critic(nn.Module):
+    """Q(o, a_n) for one follower."""
+
+    def __init__(self, obs_width: int, hidden: tuple[int, ...]) -> None:
+        super().__init__()
+        self.net = mlp(obs_width + 2, hidden, 1)
+
+    def forward(self, obs: torch.Tensor, action: torch.Tensor) -> torch.Tensor:
+        return self.net(torch.cat([obs, action], dim=-1)).squeeze(-1)
+
+
+class ScaledActor(nn.Module):
+    """obs -> [a m/s^2, beta rad/s^2]: the actor times the limits (what the node runs)."""
+
+    def __init__(self, actor: Actor, a_max_mps2: float, beta_max_radps2: float) -> None:
+        super().__init__()
+        self.actor = actor
+        self.register_buffer("scale", torch.tensor([a_max_mps2, beta_max_radps2], dtype=torch.float32))
+
+    def forward(self, obs: torch.Tensor) -> torch.Tensor:
+        return self.actor(obs) * self.scale

@@ -1,0 +1,142 @@
+"""The DDPG loop, top to bottom (in the manner of CleanRL's ddpg_continuous_action.py).
+
+Every follower of every world is one sample of the shared actor and critic. Per vector step:
+act (random before ``learning_starts``, then actor + Gaussian noise), step the worlds, store
+one transition per follower (the true next observation at a truncation, so the critic
+bootstraps through it), then ``updates_per_step`` critic + actor updates and a Polyak update
+of both targets. Writes log.csv (one row per episode), checkpoint.pt, actor.onnx, policy.json
+and config.json to the output directory.
+"""
+from __future__ import annotations
+
+import copy
+import csv
+import json
+import time
+from pathlib import Path
+
+import numba
+import numpy as np
+import torch
+from torch import nn
+from tqdm import tqdm
+
+from formation_control.training.buffer import ReplayBuffer
+from formation_control.training.config import DDPGConfig
+from formation_control.training.env import FormationVecEnv
+from formation_control.training.export import export_policy
+from formation_control.training.networks import Actor, Critic
+from sim_world.params import WorldParams
+
+LOG_FIELDS = ("episode", "world_episodes", "env_steps", "transitions", "updates", "wall_s", "tracking_error_m",
+              "collision_rate_pct", "reward_mean", "critic_loss", "actor_loss", "q_mean")
+
+
+def polyak(target: nn.Module, source: nn.Module, tau: float) -> None:
+    with torch.no_grad():
+        for t, s in zip(target.parameters(), source.parameters()):
+            t.lerp_(s, tau)
+
+
+def ddpg_update(cfg: DDPGConfig, batch: tuple[np.ndarray, ...], actor: Actor, critic: Critic, actor_t: Actor,
+                critic_t: Critic, opt_a: torch.optim.Optimizer, opt_c: torch.optim.Optimizer) -> tuple[float, float, float]:
+    """One critic and one actor step on a minibatch; returns (critic loss, actor loss, mean Q)."""
+    obs, act, rew, next_obs, term = (torch.from_numpy(x) for x in batch)
+    with torch.no_grad():
+        target = rew + cfg.gamma * (1.0 - term) * critic_t(next_obs, actor_t(next_obs))
+    q = critic(obs, act)
+    critic_loss = nn.functional.mse_loss(q, target)
+    opt_c.zero_grad()
+    critic_loss.backward()
+    nn.utils.clip_grad_norm_(critic.parameters(), cfg.grad_clip)
+    opt_c.step()
+    actor_loss = -critic(obs, actor(obs)).mean()
+    opt_a.zero_grad()
+    actor_loss.backward()
+    nn.utils.clip_grad_norm_(actor.parameters(), cfg.grad_clip)
+    opt_a.step()
+    polyak(critic_t, critic, cfg.tau)
+    polyak(actor_t, actor, cfg.tau)
+    return critic_loss.item(), actor_loss.item(), q.mean().item()
+
+
+def train(cfg: DDPGConfig, out: Path, world: WorldParams | None = None, command: str = "",
+          progress: bool = True) -> dict:
+    """Train, export and return a summary {wall_s, updates, export_max_abs_diff, ...}."""
+    world = world or WorldParams()
+    out.mkdir(parents=True, exist_ok=True)
+    torch.set_num_threads(cfg.threads)
+    numba.set_num_threads(min(cfg.threads, numba.config.NUMBA_NUM_THREADS))
+    torch.manual_seed(cfg.seed)
+    rng = np.random.default_rng([cfg.seed, 1])  # exploration noise, random warm-up actions, minibatches
+    (out / "config.json").write_text(json.dumps({"ddpg": cfg.to_dict(), "command": command}, indent=2) + "\n")
+
+    env = FormationVecEnv(world, cfg.env, cfg.seed)
+    width, shape = env.obs_width, (env.n_worlds, env.n_followers, 2)
+    actor, critic = Actor(width, cfg.hidden, cfg.head), Critic(width, cfg.hidden)
+    actor_t, critic_t = copy.deepcopy(actor), copy.deepcopy(critic)
+    opt_a = torch.optim.Adam(actor.parameters(), lr=cfg.actor_lr)
+    opt_c = torch.optim.Adam(critic.parameters(), lr=cfg.critic_lr)
+    buffer = ReplayBuffer(cfg.buffer_size, width, 2)
+    limits = np.array([world.a_max_mps2, world.beta_max_radps2])
+
+    t0 = time.perf_counter()
+    updates, episode = 0, 0
+    ep = {"err": 0.0, "contact": 0.0, "reward": 0.0, "n": 0, "losses": []}
+    with open(out / "log.csv", "w", newline="") as log_file:
+        log = csv.DictWriter(log_file, LOG_FIELDS)
+        log.writeheader()
+        obs = env.reset()  # (W, F, D)
+        bar = tqdm(range(cfg.total_env_steps), desc=f"train {cfg.env.cost}", unit="step", disable=not progress)
+        for step in bar:
+            if step < cfg.learning_starts:
+                act = rng.uniform(-1.0, 1.0, shape)
+            else:
+                with torch.no_grad():
+                    act = actor(torch.from_numpy(obs)).numpy().astype(np.float64)
+                act = np.clip(act + rng.normal(0.0, cfg.exploration_std, shape), -1.0, 1.0)
+            next_obs, reward, terminated, truncated, info = env.step(act * limits)
+            stored_next = info.get("final_obs", next_obs)
+            buffer.add(obs.reshape(-1, width), act.reshape(-1, 2), reward.ravel(), stored_next.reshape(-1, width),
+                       terminated.ravel())
+            obs = next_obs
+            ep["err"] += info["tracking_error_m"].mean()
+            ep["contact"] += info["contact"].mean()
+            ep["reward"] += reward.mean()
+            ep["n"] += 1
+            if step >= cfg.learning_starts:
+                for _ in range(cfg.updates_per_step):
+                    ep["losses"].append(ddpg_update(cfg, buffer.sample(rng, cfg.batch_size), actor, critic,
+                                                    actor_t, critic_t, opt_a, opt_c))
+                    updates += 1
+            if truncated.all():
+                episode += 1
+                losses = np.mean(ep["losses"], axis=0) if ep["losses"] else np.full(3, np.nan)
+                row = {"episode": episode, "world_episodes": episode * env.n_worlds, "env_steps": step + 1,
+                       "transitions": (step + 1) * env.n_worlds * env.n_followers, "updates": updates,
+                       "wall_s": round(time.perf_counter() - t0, 2),
+                       "tracking_error_m": round(ep["err"] / ep["n"], 5),
+                       "collision_rate_pct": round(100 * ep["contact"] / ep["n"], 4),
+                       "reward_mean": round(ep["reward"] / ep["n"], 5), "critic_loss": round(losses[0], 6),
+                       "actor_loss": round(losses[1], 6), "q_mean": round(losses[2], 5)}
+                if episode % cfg.log_every_episodes == 0:
+                    log.writerow(row)
+                    log_file.flush()
+                bar.set_postfix(err=row["tracking_error_m"], coll=row["collision_rate_pct"])
+                if episode % cfg.checkpoint_every_episodes == 0:
+                    save_checkpoint(out / "checkpoint.pt", actor, critic, actor_t, critic_t, opt_a, opt_c, step + 1, updates)
+                ep = {"err": 0.0, "contact": 0.0, "reward": 0.0, "n": 0, "losses": []}
+        bar.close()
+    wall_s = time.perf_counter() - t0
+    save_checkpoint(out / "checkpoint.pt", actor, critic, actor_t, critic_t, opt_a, opt_c, cfg.total_env_steps, updates)
+    training = {"ddpg": cfg.to_dict(), "wall_s": round(wall_s, 1), "updates": updates, "episodes": episode,
+                "transitions": cfg.total_env_steps * env.n_worlds * env.n_followers}
+    diff = export_policy(actor, world, out, training, command, np.random.default_rng([cfg.seed, 2]))
+    return {**training, "export_max_abs_diff": diff}
+
+
+def save_checkpoint(path: Path, actor: Actor, critic: Critic, actor_t: Actor, critic_t: Critic,
+                    opt_a: torch.optim.Optimizer, opt_c: torch.optim.Optimizer, env_steps: int, updates: int) -> None:
+    torch.save({"actor": actor.state_dict(), "critic": critic.state_dict(), "actor_target": actor_t.state_dict(),
+                "critic_target": critic_t.state_dict(), "actor_opt": opt_a.state_dict(), "critic_opt": opt_c.state_dict(),
+                "env_steps": env_steps, "updates": updates}, path)

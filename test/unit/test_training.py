@@ -1,0 +1,126 @@
+"""The trainer: ONNX == torch, a smoke run writes every artifact, determinism, the env's API."""
+from __future__ import annotations
+
+import csv
+import json
+from dataclasses import replace
+
+import numpy as np
+import pytest
+import torch
+
+from formation_control.avoidance.observation import obs_width
+from formation_control.methods import controller_factory
+from formation_control.policy.onnx_policy import ModelError, OnnxPolicy
+from formation_control.rollout import run_episodes
+from formation_control.training.buffer import ReplayBuffer
+from formation_control.training.config import DDPGConfig
+from formation_control.training.env import EnvParams, FormationVecEnv, train_world_seeds
+from formation_control.training.export import export_policy
+from formation_control.training.networks import Actor
+from formation_control.training.train import train
+from sim_world.params import WorldParams
+
+WIDTH = obs_width(3)
+TINY = DDPGConfig(total_env_steps=120, learning_starts=20, batch_size=64, buffer_size=5000,
+                  env=EnvParams(n_worlds=2, episode_steps=40), checkpoint_every_episodes=1)
+
+
+@pytest.mark.parametrize("head", ["softmax", "tanh"])
+def test_onnx_runtime_equals_torch(tmp_path, head):
+    torch.manual_seed(3)
+    actor = Actor(WIDTH, (64, 128, 128), head)
+    diff = export_policy(actor, WorldParams(), tmp_path, {}, "test", np.random.default_rng(0))
+    assert diff < 1e-5
+    obs = np.random.default_rng(1).normal(0, 3, (50, WIDTH)).astype(np.float32)
+    out = OnnxPolicy(tmp_path, WorldParams().a_max_mps2, WorldParams().beta_max_radps2)(obs)
+    assert np.all(np.abs(out[:, 0]) <= WorldParams().a_max_mps2 + 1e-6)
+    assert np.all(np.abs(out[:, 1]) <= WorldParams().beta_max_radps2 + 1e-6)
+
+
+def test_smoke_training_writes_every_artifact(tmp_path):
+    summary = train(TINY, tmp_path, progress=False, command="pytest smoke")
+    for name in ("log.csv", "checkpoint.pt", "actor.onnx", "policy.json", "config.json"):
+        assert (tmp_path / name).is_file(), name
+    rows = list(csv.DictReader(open(tmp_path / "log.csv")))
+    assert len(rows) == 3 and int(rows[-1]["updates"]) == summary["updates"] == 100
+    assert all(np.isfinite(float(r["tracking_error_m"])) for r in rows)
+    assert np.isfinite(float(rows[-1]["critic_loss"]))
+    config = json.loads((tmp_path / "policy.json").read_text())
+    assert config["command"] == "pytest smoke" and config["training"]["ddpg"]["batch_size"] == 64
+    # the exported policy runs as an evaluation method, through ONNX Runtime
+    metrics, _ = run_episodes(WorldParams(), controller_factory(str(tmp_path), WorldParams()), [0], 20)
+    assert np.isfinite(metrics.result()["tracking_error_m"])
+
+
+def test_same_seed_same_first_updates(tmp_path):
+    cfg = replace(TINY, total_env_steps=60)
+    train(cfg, tmp_path / "a", progress=False)
+    train(cfg, tmp_path / "b", progress=False)
+    train(replace(cfg, seed=1), tmp_path / "c", progress=False)
+    a, b, c = (torch.load(tmp_path / d / "checkpoint.pt") for d in "abc")
+    assert a["updates"] == 40
+    for net in ("actor", "critic"):
+        for key in a[net]:
+            assert torch.equal(a[net][key], b[net][key]), (net, key)
+    assert not torch.equal(a["actor"]["net.0.weight"], c["actor"]["net.0.weight"])
+    assert (tmp_path / "a" / "log.csv").read_text().splitlines()[1].split(",")[6:] == \
+        (tmp_path / "b" / "log.csv").read_text().splitlines()[1].split(",")[6:]
+
+
+def test_env_truncates_and_bootstraps_from_the_final_observation():
+    env = FormationVecEnv(WorldParams(), EnvParams(n_worlds=2, episode_steps=5), seed=0)
+    obs = env.reset()
+    assert obs.shape == (2, 4, WIDTH) and obs.dtype == np.float32
+    for k in range(5):
+        nxt, reward, terminated, truncated, info = env.step(np.zeros((2, 4, 2)))
+        assert reward.shape == (2, 4) and np.all(reward <= 0) and not terminated.any()
+        assert truncated.all() == (k == 4)
+    assert "final_obs" in info and not np.array_equal(info["final_obs"], nxt)
+    assert env.episode == 1
+
+
+def test_training_worlds_never_evaluation_worlds():
+    seeds = {s for seed in range(5) for ep in range(1000) for s in train_world_seeds(seed, ep, 16)}
+    assert seeds.isdisjoint(range(0, 100_000))
+
+
+def test_same_seed_same_environment():
+    def run(seed):
+        env = FormationVecEnv(WorldParams(), EnvParams(n_worlds=2), seed)
+        env.reset()
+        act = np.random.default_rng(0).uniform(-0.3, 0.3, (30, 2, 4, 2))
+        return np.stack([env.step(a)[0] for a in act])
+    assert np.array_equal(run(4), run(4))
+    assert not np.array_equal(run(4), run(5))
+
+
+def test_replay_buffer_wraps_around():
+    buf = ReplayBuffer(5, 3, 2)
+    for k in range(3):
+        buf.add(np.full((2, 3), k, np.float32), np.zeros((2, 2)), np.full(2, k), np.zeros((2, 3)), np.zeros(2))
+    assert len(buf) == 5 and buf.pos == 1
+    assert sorted(buf.reward.tolist()) == [0, 1, 1, 2, 2]
+    o, a, r, o2, d = buf.sample(np.random.default_rng(0), 7)
+    assert o.shape == (7, 3) and a.shape == (7, 2) and r.shape == (7,)
+
+
+def test_pettingzoo_parallel_api():
+    from pettingzoo.test import parallel_api_test
+
+    from formation_control.training.pettingzoo_env import FormationParallelEnv
+
+    parallel_api_test(FormationParallelEnv(env=EnvParams(episode_steps=30)), num_cycles=70)
+
+
+def test_mismatched_model_is_refused(tmp_path):
+    export_policy(Actor(WIDTH, (8,), "tanh"), WorldParams(), tmp_path, {}, "test", np.random.default_rng(0))
+    with pytest.raises(ModelError, match="a_max_mps2"):
+        OnnxPolicy(tmp_path, 1.0, WorldParams().beta_max_radps2)
+    config = json.loads((tmp_path / "policy.json").read_text())
+    config["observation"]["layout_version"] = 1
+    (tmp_path / "policy.json").write_text(json.dumps(config))
+    with pytest.raises(ModelError, match="layout v1"):
+        OnnxPolicy(tmp_path, WorldParams().a_max_mps2, WorldParams().beta_max_radps2)
+    with pytest.raises(ModelError, match="no policy config"):
+        OnnxPolicy(tmp_path / "missing", 1.0, 1.0)
