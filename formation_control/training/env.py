@@ -10,6 +10,8 @@ restart together. The task has no terminal state (a collision does not end an ep
 in the evaluation), so ``terminated`` is always False and the learner bootstraps through
 truncation from ``info["final_obs"]``, as Stable-Baselines3 does with timeouts. Episode j
 of a run with seed s uses world seeds 10^6 (s + 1) + j W + w: never the evaluation's 0..99.
+A validation env (``validation=True``) replays the same worlds ``VALIDATION_SEED0 + w`` in every
+episode, from the slots (no start jitter), so that successive validations compare.
 """
 from __future__ import annotations
 
@@ -40,6 +42,9 @@ class EnvParams:
             raise ValueError(f"cost must be one of {', '.join(COSTS)}, got '{self.cost}'")
 
 
+VALIDATION_SEED0 = 900_000
+
+
 def train_world_seeds(seed: int, episode: int, n_worlds: int) -> list[int]:
     base = 10**6 * (seed + 1) + episode * n_worlds
     return list(range(base, base + n_worlds))
@@ -60,8 +65,8 @@ def avoidance_cost(env: EnvParams, world: WorldParams, ob: Observation, scan_m: 
 class FormationVecEnv:
     """reset() -> obs (W, F, D); step(action (W, F, 2)) -> obs, reward, terminated, truncated, info."""
 
-    def __init__(self, world: WorldParams, env: EnvParams, seed: int) -> None:
-        self.world_params, self.env, self.seed = world, env, seed
+    def __init__(self, world: WorldParams, env: EnvParams, seed: int, validation: bool = False) -> None:
+        self.world_params, self.env, self.seed, self.validation = world, env, seed, validation
         self.n_worlds, self.n_followers = env.n_worlds, world.n_followers
         self.obs_width = obs_width(N_NEIGHBOURS)
         self.episode = -1
@@ -71,9 +76,11 @@ class FormationVecEnv:
 
     def reset(self) -> np.ndarray:
         self.episode += 1
-        self.world = World(self.world_params, train_world_seeds(self.seed, self.episode, self.n_worlds))
+        seeds = (range(VALIDATION_SEED0, VALIDATION_SEED0 + self.n_worlds) if self.validation
+                 else train_world_seeds(self.seed, self.episode, self.n_worlds))
+        self.world = World(self.world_params, seeds)
         w = self.world
-        if self.env.start_jitter_m > 0:
+        if self.env.start_jitter_m > 0 and not self.validation:
             shape = (self.n_worlds, self.n_followers)
             r = self.env.start_jitter_m * np.sqrt(self._jitter_rng.random(shape))
             phi = 2 * np.pi * self._jitter_rng.random(shape)

@@ -4,13 +4,17 @@ Every follower of every world is one sample of the shared actor and critic. Per 
 act (random before ``learning_starts``, then actor + Gaussian noise), step the worlds, store
 one transition per follower (the true next observation at a truncation, so the critic
 bootstraps through it), then ``updates_per_step`` critic + actor updates and a Polyak update
-of both targets. Writes log.csv (one row per episode), checkpoint.pt, actor.onnx, policy.json
-and config.json to the output directory.
+of both targets. Every ``val_every_episodes`` the actor runs without noise on fixed validation
+worlds (never the evaluation's); the actor with the best validation reward is the one
+exported (as Stable-Baselines3's EvalCallback keeps its best model): DDPG's last actor is
+often not its best. Writes log.csv (one row per episode), checkpoint.pt (the last state, to
+resume or inspect), actor.onnx and policy.json (the selected actor) and config.json.
 """
 from __future__ import annotations
 
 import copy
 import csv
+from dataclasses import replace
 import json
 import time
 from pathlib import Path
@@ -29,7 +33,8 @@ from formation_control.training.networks import Actor, Critic
 from sim_world.params import WorldParams
 
 LOG_FIELDS = ("episode", "world_episodes", "env_steps", "transitions", "updates", "wall_s", "tracking_error_m",
-              "collision_rate_pct", "reward_mean", "critic_loss", "actor_loss", "q_mean")
+              "collision_rate_pct", "reward_mean", "critic_loss", "actor_loss", "q_mean", "val_reward",
+              "val_tracking_error_m", "val_collision_rate_pct")
 
 
 def polyak(target: nn.Module, source: nn.Module, tau: float) -> None:
@@ -60,6 +65,25 @@ def ddpg_update(cfg: DDPGConfig, batch: tuple[np.ndarray, ...], actor: Actor, cr
     return critic_loss.item(), actor_loss.item(), q.mean().item()
 
 
+def validate(cfg: DDPGConfig, actor: Actor, world: WorldParams) -> dict[str, float]:
+    """Mean reward, tracking error and collision rate of the noiseless actor on the validation worlds."""
+    env_params = replace(cfg.env, n_worlds=cfg.val_worlds, episode_steps=cfg.val_steps, start_jitter_m=0.0)
+    env = FormationVecEnv(world, env_params, cfg.seed, validation=True)
+    limits = np.array([world.a_max_mps2, world.beta_max_radps2])
+    obs = env.reset()
+    reward_sum = err_sum = contact_sum = 0.0
+    for _ in range(cfg.val_steps):
+        with torch.no_grad():
+            act = actor(torch.from_numpy(obs)).numpy().astype(np.float64)
+        obs, reward, _, _, info = env.step(act * limits)
+        reward_sum += reward.mean()
+        err_sum += info["tracking_error_m"].mean()
+        contact_sum += info["contact"].mean()
+    n = cfg.val_steps
+    return {"val_reward": round(reward_sum / n, 5), "val_tracking_error_m": round(err_sum / n, 5),
+            "val_collision_rate_pct": round(100 * contact_sum / n, 4)}
+
+
 def train(cfg: DDPGConfig, out: Path, world: WorldParams | None = None, command: str = "",
           progress: bool = True) -> dict:
     """Train, export and return a summary {wall_s, updates, export_max_abs_diff, ...}."""
@@ -82,6 +106,7 @@ def train(cfg: DDPGConfig, out: Path, world: WorldParams | None = None, command:
 
     t0 = time.perf_counter()
     updates, episode = 0, 0
+    best = {"val_reward": -np.inf, "episode": 0, "actor": copy.deepcopy(actor.state_dict())}
     ep = {"err": 0.0, "contact": 0.0, "reward": 0.0, "n": 0, "losses": []}
     with open(out / "log.csv", "w", newline="") as log_file:
         log = csv.DictWriter(log_file, LOG_FIELDS)
@@ -119,6 +144,11 @@ def train(cfg: DDPGConfig, out: Path, world: WorldParams | None = None, command:
                        "collision_rate_pct": round(100 * ep["contact"] / ep["n"], 4),
                        "reward_mean": round(ep["reward"] / ep["n"], 5), "critic_loss": round(losses[0], 6),
                        "actor_loss": round(losses[1], 6), "q_mean": round(losses[2], 5)}
+                if episode % cfg.val_every_episodes == 0 and step >= cfg.learning_starts:
+                    row.update(validate(cfg, actor, world))
+                    if row["val_reward"] > best["val_reward"]:
+                        best = {"val_reward": row["val_reward"], "episode": episode,
+                                "actor": copy.deepcopy(actor.state_dict())}
                 if episode % cfg.log_every_episodes == 0:
                     log.writerow(row)
                     log_file.flush()
@@ -130,7 +160,10 @@ def train(cfg: DDPGConfig, out: Path, world: WorldParams | None = None, command:
     wall_s = time.perf_counter() - t0
     save_checkpoint(out / "checkpoint.pt", actor, critic, actor_t, critic_t, opt_a, opt_c, cfg.total_env_steps, updates)
     training = {"ddpg": cfg.to_dict(), "wall_s": round(wall_s, 1), "updates": updates, "episodes": episode,
-                "transitions": cfg.total_env_steps * env.n_worlds * env.n_followers}
+                "transitions": cfg.total_env_steps * env.n_worlds * env.n_followers,
+                "selected": {"episode": best["episode"], "val_reward": best["val_reward"]}}
+    if best["episode"] > 0:
+        actor.load_state_dict(best["actor"])
     diff = export_policy(actor, world, out, training, command, np.random.default_rng([cfg.seed, 2]))
     return {**training, "export_max_abs_diff": diff}
 

@@ -23,7 +23,8 @@ from sim_world.params import WorldParams
 
 WIDTH = obs_width(3)
 TINY = DDPGConfig(total_env_steps=120, learning_starts=20, batch_size=64, buffer_size=5000,
-                  env=EnvParams(n_worlds=2, episode_steps=40), checkpoint_every_episodes=1)
+                  env=EnvParams(n_worlds=2, episode_steps=40), checkpoint_every_episodes=1, val_every_episodes=1,
+                  val_worlds=2, val_steps=30)
 
 
 @pytest.mark.parametrize("head", ["softmax", "tanh"])
@@ -46,7 +47,11 @@ def test_smoke_training_writes_every_artifact(tmp_path):
     assert len(rows) == 3 and int(rows[-1]["updates"]) == summary["updates"] == 100
     assert all(np.isfinite(float(r["tracking_error_m"])) for r in rows)
     assert np.isfinite(float(rows[-1]["critic_loss"]))
+    val = [float(r["val_reward"]) for r in rows if r["val_reward"]]
+    assert len(val) == 3  # every episode ends after learning started
     config = json.loads((tmp_path / "policy.json").read_text())
+    selected = config["training"]["selected"]
+    assert selected["val_reward"] == max(val) and selected["episode"] == 1 + val.index(max(val))
     assert config["command"] == "pytest smoke" and config["training"]["ddpg"]["batch_size"] == 64
     # the exported policy runs as an evaluation method, through ONNX Runtime
     metrics, _ = run_episodes(WorldParams(), controller_factory(str(tmp_path), WorldParams()), [0], 20)
