@@ -108,7 +108,8 @@ def cmd_train(args: argparse.Namespace) -> int:
     if out.exists() and any(out.iterdir()) and not args.overwrite:
         raise ValueError(f"{out} is not empty (pass --overwrite to replace its run)")
     steps = args.steps or DDPGConfig().total_env_steps
-    cfg = DDPGConfig(seed=args.seed, env=EnvParams(cost=args.cost, n_worlds=args.worlds), head=args.head,
+    env = EnvParams(cost=args.cost, n_worlds=args.worlds, tracking_weight=args.tracking_weight)
+    cfg = DDPGConfig(seed=args.seed, env=env, head=args.head,
                      total_env_steps=steps, threads=args.threads,
                      learning_starts=min(DDPGConfig().learning_starts, steps // 4))
     summary = train(cfg, out, world_params(args.params), command=" ".join(["formation-control", *sys.argv[1:]]))
@@ -195,6 +196,8 @@ def build_parser() -> argparse.ArgumentParser:
     tr.add_argument("--steps", type=int, help=f"vector env steps (default {DDPGConfig().total_env_steps})")
     tr.add_argument("--worlds", type=int, default=16, help="worlds stepped together (default 16)")
     tr.add_argument("--head", choices=("softmax", "tanh"), default=DDPGConfig().head, help="actor head: tanh (default, measured better) or softmax (the paper)")
+    tr.add_argument("--tracking-weight", type=float, default=EnvParams().tracking_weight,
+                    help=f"Q_e = w I in the tracking cost (default {EnvParams().tracking_weight})")
     tr.add_argument("--threads", type=int, default=1, help="torch and numba threads (default 1; see bench/bench_train.py)")
     tr.add_argument("--params", help="params YAML (ROS layout, section 'sim_world'); default: paper settings")
     tr.add_argument("--overwrite", action="store_true", help="replace the run in a non-empty --out")

@@ -47,7 +47,7 @@ def run_trial(followers: int, steps: int, seed: int, out: Path, controller: str,
                                          "-p", f"slot_angle_deg:={slots[i]}", "-p", f"controller:={controller}",
                                          "-p", "use_sim_time:=true"))
         start("sim_world", node_cmd("sim_world_node", "-p", f"world_seed:={seed}", "-p", f"steps:={steps}",
-                                    "-p", "min_scan_subscribers:=2", *world))
+                                    "-p", "min_scan_subscribers:=2", "-p", "wait_for_recorder:=true", *world))
         sim = procs["sim_world"]
         t0 = time.monotonic()
         with tqdm(total=steps, desc="ROS trial", unit="step", disable=None) as bar:

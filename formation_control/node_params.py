@@ -15,12 +15,19 @@ class SimNodeParams:
     command_interface: str = spec("accel", "Follower commands read: 'accel' (cmd_accel) or 'vel' (cmd_vel)")
     min_scan_subscribers: int = spec(1, "Wait until every scan topic has this many subscribers before step 0", 0, 100)
     discovery_timeout_s: float = spec(60.0, "Give up waiting for the other nodes after this long [s]", 0.1, 3600.0)
+    wait_for_recorder: bool = spec(False, "Before step 0, wait for trial_recorder's /trial_recorder/ready (every topic matched)")
 
     def __post_init__(self) -> None:
         if self.mode not in ("lockstep", "realtime"):
             raise ValueError(f"mode must be 'lockstep' or 'realtime', got '{self.mode}'")
         if self.command_interface not in ("accel", "vel"):
             raise ValueError(f"command_interface must be 'accel' or 'vel', got '{self.command_interface}'")
+
+
+@dataclass(frozen=True)
+class RecorderNodeParams:
+    bag_path: str = spec("trial_bag", "Directory of the rosbag2 bag to write (MCAP); must not exist")
+    n_followers: int = spec(4, "Followers whose topics are recorded", 1, 32)
 
 
 @dataclass(frozen=True)

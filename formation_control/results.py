@@ -9,6 +9,7 @@ from formation_control.policy.onnx_policy import ModelError
 from formation_control.rollout import Recording
 from sim_world.metrics import METRIC_KEYS
 
+PAPER_STREAM = (1.3358, 0.93)  # the paper's stream row: tracking error [m], collision rate [%]
 GIF_STEPS = 1000  # each GIF shows the first 100 s of the figures' world
 
 PAPER_TABLE2 = {  # Qiu et al., Table 2: tracking error [m], collision rate [%]
@@ -44,6 +45,23 @@ def write_figures(img_dir: Path, recordings: dict[str, Recording], dt_s: float, 
     return figures
 
 
+def target_lines(methods: dict[str, dict[str, float]]) -> list[str]:
+    """The issue's targets for the stream policy, each marked met or not met from the table."""
+    if "ddpg-stream" not in methods:
+        return []
+    te, cr = "tracking_error_m", "collision_rate_pct"
+    ours = methods["ddpg-stream"]
+    checks = [(f"tracking error <= {PAPER_STREAM[0]} m (paper)", ours[te] <= PAPER_STREAM[0]),
+              (f"collision rate <= {PAPER_STREAM[1]} % (paper)", ours[cr] <= PAPER_STREAM[1])]
+    for other in ("ddpg-apf-risk", "ddpg-apf-stop", "stream-controller"):
+        if other in methods:
+            checks.append((f"beats `{other}` on tracking error ({ours[te]:.4f} vs {methods[other][te]:.4f} m)",
+                           ours[te] < methods[other][te]))
+            checks.append((f"beats `{other}` on collision rate ({ours[cr]:.4f} vs {methods[other][cr]:.4f} %)",
+                           ours[cr] < methods[other][cr]))
+    return ["", "## Targets for `ddpg-stream`", "", *[f"- {'met' if ok else 'NOT met'}: {text}" for text, ok in checks]]
+
+
 def write_results_md(path: Path, report: dict, command: str, figures: dict[str, Path] | None = None) -> None:
     proto = report["protocol"]
     lines = [
@@ -64,6 +82,7 @@ def write_results_md(path: Path, report: dict, command: str, figures: dict[str, 
     lines += ["", "The paper's Table 2 for reference (its tracking error is taken as the mean over followers):", "",
               "| paper row | tracking error [m] | collision rate [%] |", "| --- | ---: | ---: |"]
     lines += [f"| {name} | {te:.4f} | {cr:.2f} |" for name, (te, cr) in PAPER_TABLE2.items()]
+    lines += target_lines(report["methods"])
     figures = figures or {}
     rel = {k: os.path.relpath(v, path.parent) for k, v in figures.items()}
     if "training" in rel:

@@ -46,3 +46,4 @@ sim_world:
     command_interface: accel
     min_scan_subscribers: 1
     discovery_timeout_s: 60.0
+    wait_for_recorder: false

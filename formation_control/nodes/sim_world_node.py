@@ -18,11 +18,11 @@ from rclpy.node import Node
 from rclpy.qos import qos_profile_sensor_data
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import LaserScan
-from std_msgs.msg import UInt8MultiArray
+from std_msgs.msg import Bool, UInt8MultiArray
 from visualization_msgs.msg import Marker, MarkerArray
 
 from formation_control.node_params import SimNodeParams
-from formation_control.nodes.runner import RELIABLE, run_node
+from formation_control.nodes.runner import LATCHED, RELIABLE, run_node
 from formation_control.ros_conversions import (
     bearings_to_markers,
     odometry_to_state,
@@ -69,6 +69,9 @@ class SimWorldNode(Node):
             else:
                 self.create_subscription(Twist, f"robot_{i}/cmd_vel", lambda m, i=i: self.on_vel(i, m), RELIABLE)
         self.create_subscription(Odometry, "/navigator/odom", self.on_navigator, RELIABLE)
+        self._recorder_ready = False
+        if self.p.wait_for_recorder:
+            self.create_subscription(Bool, "/trial_recorder/ready", self.on_recorder_ready, LATCHED)
         self._started = False
         self._t_publish = time.monotonic()
         period = 0.05 if self.p.mode == "lockstep" else self.world_params.dt_s
@@ -89,6 +92,9 @@ class SimWorldNode(Node):
         self._got[i] = True
         self.try_step()
 
+    def on_recorder_ready(self, msg: Bool) -> None:
+        self._recorder_ready = self._recorder_ready or msg.data
+
     def on_navigator(self, msg: Odometry) -> None:
         if self.p.mode == "lockstep" and stamp_ns(msg.header.stamp) != self._t_ns(self.k + 1):
             return
@@ -104,6 +110,7 @@ class SimWorldNode(Node):
         cmd = "cmd_accel" if self.p.command_interface == "accel" else "cmd_vel"
         ok = all(self.count_publishers(f"{self.get_namespace().rstrip('/')}/robot_{i}/{cmd}") >= 1 for i in range(F))
         ok &= all(pub.get_subscription_count() >= self.p.min_scan_subscribers for pub in self.pub_scan)
+        ok &= self._recorder_ready or not self.p.wait_for_recorder
         return ok and self.count_publishers("/navigator/odom") >= 1 and self.pub_antenna.get_subscription_count() >= 1
 
     def on_timer(self) -> None:

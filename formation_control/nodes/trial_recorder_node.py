@@ -2,7 +2,9 @@
 
 Messages are written as received (CDR bytes, receive time in the node clock). The bag is
 closed on SIGINT/SIGTERM and at shutdown; the count received and written is logged and
-stored beside the bag (``counts.json``) so a test can check nothing was lost.
+stored beside the bag (``counts.json``) so a test can check nothing was lost. Once every
+subscription has matched a publisher it says so on ``/trial_recorder/ready`` (std_msgs/Bool,
+transient local), so that a lockstep simulator can wait and the bag misses no step.
 """
 from __future__ import annotations
 
@@ -11,6 +13,7 @@ from pathlib import Path
 
 from geometry_msgs.msg import AccelStamped, Twist
 from nav_msgs.msg import Odometry
+from rclpy.clock import Clock as RosClock, ClockType
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
 from rclpy.serialization import serialize_message
@@ -18,10 +21,12 @@ from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import Stores, get_typestore
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import LaserScan
-from std_msgs.msg import UInt8MultiArray
+from std_msgs.msg import Bool, UInt8MultiArray
 from visualization_msgs.msg import MarkerArray
 
-from formation_control.nodes.runner import run_node
+from formation_control.node_params import RecorderNodeParams
+from formation_control.nodes.runner import LATCHED, run_node
+from formation_control.ros_params import declare
 
 RELIABLE = QoSProfile(depth=200, reliability=ReliabilityPolicy.RELIABLE)
 
@@ -45,9 +50,8 @@ def ros_type_name(cls: type) -> str:
 class TrialRecorder(Node):
     def __init__(self) -> None:
         super().__init__("trial_recorder")
-        self.declare_parameter("bag_path", "trial_bag")
-        self.declare_parameter("n_followers", 4)
-        path = Path(self.get_parameter("bag_path").value)
+        self.p = declare(self, RecorderNodeParams)
+        path = Path(self.p.bag_path)
         if path.exists():
             raise ValueError(f"bag path {path} already exists")
         typestore = get_typestore(Stores.ROS2_JAZZY)
@@ -56,10 +60,20 @@ class TrialRecorder(Node):
         self.path = path
         self.received = self.written = 0
         self.closed = False
-        for topic, cls, qos in trial_topics(int(self.get_parameter("n_followers").value)):
+        self.subs = []
+        for topic, cls, qos in trial_topics(self.p.n_followers):
             conn = self.writer.add_connection(topic, ros_type_name(cls), typestore=typestore)
-            self.create_subscription(cls, topic, lambda msg, c=conn: self.on_msg(c, msg), qos)
+            self.subs.append(self.create_subscription(cls, topic, lambda msg, c=conn: self.on_msg(c, msg), qos))
+        self.pub_ready = self.create_publisher(Bool, "/trial_recorder/ready", LATCHED)
+        # wall clock: with use_sim_time, sim time stands still until the simulator starts
+        self.ready_timer = self.create_timer(0.05, self.check_ready, clock=RosClock(clock_type=ClockType.STEADY_TIME))
         self.get_logger().info(f"recording to {path}")
+
+    def check_ready(self) -> None:
+        if all(sub.get_publisher_count() > 0 for sub in self.subs):
+            self.pub_ready.publish(Bool(data=True))
+            self.ready_timer.cancel()
+            self.get_logger().info("every trial topic matched")
 
     def on_msg(self, conn, msg) -> None:
         self.received += 1

@@ -32,6 +32,8 @@ class EnvParams:
     n_worlds: int = spec(16, "Worlds stepped together", 1, 4096)
     episode_steps: int = spec(250, "Steps before truncation (paper: 250)", 1, 100000)
     reward_scale: float = spec(0.1, "Reward = -scale * (tracking cost + avoidance cost)", 1e-6, 1e6)
+    tracking_weight: float = spec(1.0, "Q_e = weight * I in the tracking cost e^T Q_e e (eq. 7; the paper leaves Q_e open)",
+                                  1e-6, 1e6)
     start_jitter_m: float = spec(1.0, "Followers start up to this far from their slots (uniform disc) [m]", 0.0, 10.0)
     apf_gain: float = spec(1.0, "Gain of the APF cost", 0.0, 1e6)
     exp_gain: float = spec(1.0, "Gain of the exponential cost", 0.0, 1e6)
@@ -98,7 +100,8 @@ class FormationVecEnv:
         m = w.measure()
         ob = self.observer.observe(m)
         e_true = w.tracking_error()  # (W, F, 2) the evaluation's e, from the simulator
-        cost = tracking_cost(e_true) + avoidance_cost(self.env, self.world_params, ob, m.scan_m, self.observer)
+        q = self.env.tracking_weight
+        cost = tracking_cost(e_true, (q, q)) + avoidance_cost(self.env, self.world_params, ob, m.scan_m, self.observer)
         reward = -self.env.reward_scale * cost
         self.steps += 1
         shape = (self.n_worlds, self.n_followers)

@@ -15,16 +15,16 @@ from sim_world.params import WorldParams
 STEPS, FOLLOWERS, SEED = 60, 4, 3
 
 
-@pytest.fixture(scope="module")
-def trial(tmp_path_factory):
+@pytest.fixture(scope="module", params=["stream-controller", "ddpg-stream"])
+def trial(request, tmp_path_factory):
     os.environ["ROS_DOMAIN_ID"] = str(120 + os.getpid() % 100)
     out = tmp_path_factory.mktemp("trial")
-    bag = run_trial(FOLLOWERS, STEPS, SEED, out, "stream-controller", timeout_s=300)
-    return bag, report(bag)
+    bag = run_trial(FOLLOWERS, STEPS, SEED, out, request.param, timeout_s=300)
+    return request.param, bag, report(bag)
 
 
 def test_bag_has_every_topic_with_consistent_counts(trial):
-    bag, (metrics, data) = trial
+    _, bag, (metrics, data) = trial
     counts = data["counts"]
     for i in range(FOLLOWERS):
         # the simulator publishes sensors for steps 0..T-1; every one is answered by a command
@@ -45,12 +45,13 @@ def test_ros_trial_matches_offline_simulator(trial):
 
     Tolerance 1e-4 m: the offline controller reads float64 ranges, the node reads LaserScan's
     float32 ranges (relative error 6e-8) and quaternion headings; those roundings move the
-    fitted cylinders by ~1e-7 m and the trajectories by far less than a millimetre.
+    fitted cylinders by ~1e-7 m and the trajectories by far less than a millimetre. The
+    policy sees the same float32 observation either way (one ONNX model, one Observer).
     """
-    _, (_, data) = trial
+    controller, _, (_, data) = trial
     fol, nav, contacts = trial_arrays(data)
     params = WorldParams(n_followers=FOLLOWERS, slot_angles_deg=())
-    _, rec = run_episodes(params, controller_factory("stream-controller", params), [SEED], STEPS, record_world=0)
+    _, rec = run_episodes(params, controller_factory(controller, params), [SEED], STEPS, record_world=0)
     offline = rec.arrays()
     # bag step k (k = 1..T-1, matched follower/navigator stamps) <-> offline state after k steps
     k = len(fol)

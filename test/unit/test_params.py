@@ -3,7 +3,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-from formation_control.node_params import ControllerNodeParams, NavigatorNodeParams, SimNodeParams
+from formation_control.node_params import ControllerNodeParams, NavigatorNodeParams, RecorderNodeParams, SimNodeParams
 from sim_world.params import WorldParams, field_names, from_mapping, param_specs
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -18,6 +18,7 @@ def test_yaml_keys_match_dataclasses():
     assert set(yaml_section("sim_world")) == field_names(WorldParams, SimNodeParams)
     assert set(yaml_section("follower_controller")) == field_names(ControllerNodeParams)
     assert set(yaml_section("navigator")) == field_names(NavigatorNodeParams)
+    assert set(yaml_section("trial_recorder")) == field_names(RecorderNodeParams)
 
 
 def test_yaml_values_are_the_defaults():
@@ -27,6 +28,7 @@ def test_yaml_values_are_the_defaults():
     assert from_mapping(SimNodeParams, sim) == SimNodeParams()
     assert from_mapping(ControllerNodeParams, yaml_section("follower_controller")) == ControllerNodeParams()
     assert from_mapping(NavigatorNodeParams, yaml_section("navigator")) == NavigatorNodeParams()
+    assert from_mapping(RecorderNodeParams, yaml_section("trial_recorder")) == RecorderNodeParams()
 
 
 def test_every_parameter_has_a_description():
@@ -50,11 +52,12 @@ def test_slot_count_must_match_followers():
     assert len(WorldParams(n_followers=3, slot_angles_deg=()).slot_angles_rad) == 3
 
 
-def test_interfaces_doc_lists_every_parameter():
-    """docs/INTERFACES.md carries the tables docs/make_parameter_tables.py generates today."""
+def test_docs_list_every_parameter():
+    """docs/INTERFACES.md and docs/TRAINING.md carry the tables docs/make_parameter_tables.py generates today."""
     import importlib.util
 
     spec = importlib.util.spec_from_file_location("tables", ROOT / "docs" / "make_parameter_tables.py")
     tables = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(tables)
-    assert tables.tables() in (ROOT / "docs" / "INTERFACES.md").read_text(), "run python docs/make_parameter_tables.py"
+    for name, make in tables.TABLES.items():
+        assert make() in (ROOT / "docs" / name).read_text(), f"{name}: run python docs/make_parameter_tables.py"

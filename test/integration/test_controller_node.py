@@ -1,0 +1,76 @@
+"""The follower_controller node alone, as on a real robot: zero command on stale inputs and
+resume, one-line exit on a bad parameter or a missing or mismatched model."""
+from __future__ import annotations
+
+import json
+import shutil
+import subprocess
+import sys
+
+import pytest
+
+rclpy = pytest.importorskip("rclpy")
+
+from geometry_msgs.msg import AccelStamped  # noqa: E402
+
+from formation_control.nodes.probe import ControllerProbe  # noqa: E402
+from formation_control.policy.models import shipped_model_dir  # noqa: E402
+
+NODE = [sys.executable, "-m", "formation_control.nodes.follower_controller_node", "--ros-args"]
+
+
+def start_exit(*params: str) -> subprocess.CompletedProcess:
+    return subprocess.run([*NODE, *params], capture_output=True, text=True, timeout=60)
+
+
+@pytest.mark.parametrize("params, reason", [
+    (("-p", "data_timeout_s:=-1.0"), "data_timeout_s out of range"),
+    (("-p", "lidar_n_beams:=many"), "expecting type 'INTEGER'"),
+    (("-p", "controller:=magic"), "controller must be one of"),
+    (("-p", "controller:=ddpg-stream", "-p", "model_dir:=/nonexistent/model"), "no policy config at /nonexistent/model"),
+    (("-p", "controller:=ddpg-stream", "-p", "a_max_mps2:=0.5"), "model trained for a_max_mps2"),
+])
+def test_bad_start_exits_with_one_line_reason(params, reason):
+    done = start_exit(*params)
+    out = (done.stdout + done.stderr).strip().splitlines()
+    assert done.returncode == 2
+    assert len(out) == 1 and out[0].startswith("follower_controller: error:") and reason in out[0], out
+
+
+def test_mismatched_model_layout_exits(tmp_path):
+    model = tmp_path / "model"
+    shutil.copytree(shipped_model_dir("ddpg-stream"), model)
+    config = json.loads((model / "policy.json").read_text())
+    config["observation"]["layout_version"] = 1
+    (model / "policy.json").write_text(json.dumps(config))
+    done = start_exit("-p", "controller:=ddpg-stream", "-p", f"model_dir:={model}")
+    assert done.returncode == 2 and "model observation layout v1" in done.stdout
+
+
+def computed(m: AccelStamped) -> bool:
+    return m.header.frame_id == "robot_0/base_link"
+
+
+def test_zero_command_while_inputs_are_stale_and_resume():
+    proc = subprocess.Popen([*NODE, "-r", "__ns:=/robot_0", "-p", "robot_index:=0", "-p", "data_timeout_s:=0.5"],
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    rclpy.init()
+    probe = ControllerProbe()
+    try:
+        probe.wait_matched()
+        fresh = probe.run(2.0)
+        assert sum(computed(m) for m in fresh) >= 10
+        assert any(abs(m.accel.linear.x) > 1e-3 for m in fresh if computed(m)), "the policy drives toward its slot"
+        stale = probe.run(2.0, skip="odom")  # odom stops: nothing can be computed, odom ages past 0.5 s
+        late = stale[len(stale) // 2:]
+        assert late and not any(computed(m) for m in late)
+        assert all(m.accel.linear.x == 0.0 and m.accel.angular.z == 0.0 for m in late)
+        resumed = probe.run(2.0)
+        assert sum(computed(m) for m in resumed[len(resumed) // 2:]) >= 5
+        assert proc.poll() is None
+    finally:
+        probe.close()
+        rclpy.try_shutdown()
+        proc.terminate()
+        out, _ = proc.communicate(timeout=20)
+    assert "inputs stale: publishing zero commands" in out
