@@ -122,9 +122,12 @@ P = TypeVar("P")
 
 
 def param_specs(cls: type) -> dict[str, tuple[Any, ParamSpec]]:
-    """``{name: (default, spec)}`` of a parameter dataclass, for declaring ROS parameters."""
+    """``{name: (default, spec)}`` of a parameter dataclass, for declaring ROS parameters.
+    Fields without a spec (a nested dataclass) are left out."""
     out = {}
     for f in dataclasses.fields(cls):
+        if "spec" not in f.metadata:
+            continue
         default = f.default if f.default is not dataclasses.MISSING else f.default_factory()  # type: ignore[misc]
         out[f.name] = (default, f.metadata["spec"])
     return out
