@@ -1,0 +1,31 @@
+"""The four shipped policies load through ONNX Runtime and fit the code's observation layout."""
+import json
+
+import numpy as np
+import pytest
+
+from formation_control.avoidance.costs import COSTS
+from formation_control.avoidance.observation import OBS_LAYOUT_VERSION, obs_layout, obs_width
+from formation_control.policy.models import shipped_model_dir
+from formation_control.policy.observer import N_NEIGHBOURS
+from formation_control.policy.onnx_policy import OnnxPolicy
+from sim_world.params import WorldParams
+
+
+@pytest.mark.parametrize("cost", COSTS)
+def test_shipped_model_matches_the_code(cost):
+    model = shipped_model_dir(f"ddpg-{cost}")
+    config = json.loads((model / "policy.json").read_text())
+    obs = config["observation"]
+    assert obs["layout_version"] == OBS_LAYOUT_VERSION
+    assert obs["width"] == obs_width(N_NEIGHBOURS) and obs["n_neighbours"] == N_NEIGHBOURS
+    assert [tuple(b) for b in obs["blocks"]] == obs_layout(N_NEIGHBOURS)
+    assert config["training"]["ddpg"]["env"]["cost"] == cost
+    assert config["command"].startswith(f"formation-control train --cost {cost} ")
+    p = WorldParams()
+    out = OnnxPolicy(model, p.a_max_mps2, p.beta_max_radps2)(np.zeros((3, obs["width"]), np.float32))
+    assert out.shape == (3, 2) and np.all(np.isfinite(out))
+    size = sum(f.stat().st_size for f in model.iterdir() if f.is_file())
+    assert size < 5 * 2**20, f"{model} holds {size / 2**20:.1f} MB"
+    for name in ("log.csv", "config.json", "checkpoint.pt", "actor.onnx", "policy.json"):
+        assert (model / name).is_file(), name
