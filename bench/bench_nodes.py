@@ -26,11 +26,11 @@ from sim_world.params import WorldParams
 from sim_world.world import World
 
 
-def compute_times_s(controller: str, steps: int) -> np.ndarray:
-    """The core step of one follower_controller (W = F = 1), on measurements of a real rollout."""
+def compute_times_s(controller: str, steps: int, backend: str) -> np.ndarray:
+    """The core step of one follower_controller (W = F = 1) on measurements of a real rollout."""
     params = WorldParams(n_followers=1, slot_angles_deg=())
     world = World(params, [0])
-    ctrl = controller_factory(controller, params)(world)
+    ctrl = controller_factory(controller, params, backend=backend)(world)
     ctrl.reset()
     m = world.measure()
     times = []
@@ -119,11 +119,14 @@ def main() -> None:
     os.environ.setdefault("ROS_DOMAIN_ID", str(150 + os.getpid() % 50))
     os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
     print(f"{datetime.now():%Y-%m-%d %H:%M}, {os.cpu_count()} cores, controller {args.controller}")
-    compute = compute_times_s(args.controller, 2000)
-    print(f"controller compute per step      {pct(compute)}")
+    compute = compute_times_s(args.controller, 2000, "numpy")
+    print(f"controller compute per step      {pct(compute)}   (avoidance_backend numpy, the default)")
+    compute_numba = compute_times_s(args.controller, 2000, "numba")
+    print(f"                                 {pct(compute_numba)}   (avoidance_backend numba)")
     lat = latency_s(args.controller, 15.0)
     print(f"scan -> cmd through DDS          {pct(lat)}")
     figures = {"compute_p50_ms": 1e3 * np.percentile(compute, 50), "compute_p99_ms": 1e3 * np.percentile(compute, 99),
+               "compute_numba_p99_ms": 1e3 * np.percentile(compute_numba, 99),
                "latency_p50_ms": 1e3 * np.percentile(lat, 50), "latency_p99_ms": 1e3 * np.percentile(lat, 99)}
     for n in (4, 8):
         rate, rss = lockstep_rate(n, args.steps, args.controller)

@@ -195,7 +195,7 @@ def build_parser() -> argparse.ArgumentParser:
     tr.add_argument("--out", required=True, help="run directory: log.csv, checkpoint.pt, actor.onnx, policy.json, config.json")
     tr.add_argument("--steps", type=int, help=f"vector env steps (default {DDPGConfig().total_env_steps})")
     tr.add_argument("--worlds", type=int, default=16, help="worlds stepped together (default 16)")
-    tr.add_argument("--head", choices=("softmax", "tanh"), default=DDPGConfig().head, help="actor head: tanh (default, measured better) or softmax (the paper)")
+    tr.add_argument("--head", choices=("softmax", "tanh"), default=DDPGConfig().head, help="actor head: tanh (default) or softmax (the paper)")
     tr.add_argument("--tracking-weight", type=float, default=EnvParams().tracking_weight,
                     help=f"Q_e = w I in the tracking cost (default {EnvParams().tracking_weight})")
     tr.add_argument("--threads", type=int, default=1, help="torch and numba threads (default 1; see bench/bench_train.py)")

@@ -7,13 +7,15 @@ actor.onnx, e.g. a training run's output).
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Callable
+from typing import TYPE_CHECKING, Callable
 
 from formation_control.policy.models import POLICY_METHODS, POLICY_PREFIX, shipped_model_dir
 from formation_control.policy.onnx_policy import CONFIG_FILE
-from formation_control.rollout import Controller
 from sim_world.params import WorldParams
-from sim_world.world import World
+
+if TYPE_CHECKING:  # the controller node imports this module and must not load the numba world
+    from formation_control.rollout import Controller
+    from sim_world.world import World
 
 CONTROLLERS = ("tracking", "apf-controller", "stream-controller")
 METHODS = CONTROLLERS + POLICY_METHODS
@@ -23,8 +25,10 @@ def is_method(name: str) -> bool:
     return name in METHODS or (Path(name) / CONFIG_FILE).is_file()
 
 
-def controller_factory(name: str, params: WorldParams, model_dir: str | Path | None = None) -> Callable[[World], Controller]:
-    """The factory of a named controller; a policy's model is loaded (and checked) here, once."""
+def controller_factory(name: str, params: WorldParams, model_dir: str | Path | None = None,
+                       backend: str = "numba") -> Callable[[World], Controller]:
+    """The factory of a named controller; a policy's model is loaded (and checked) here, once.
+    ``backend`` of the stream avoidance: 'numba' for batches, 'numpy' for one robot (the node)."""
     if name == "tracking":
         from formation_control.controllers.tracking import TrackingController
 
@@ -36,7 +40,7 @@ def controller_factory(name: str, params: WorldParams, model_dir: str | Path | N
     if name == "stream-controller":
         from formation_control.controllers.stream import StreamController
 
-        return lambda world: StreamController(params, world.slots_m, world.geom.angles_rad)
+        return lambda world: StreamController(params, world.slots_m, world.geom.angles_rad, backend=backend)
     if name.startswith(POLICY_PREFIX) or (Path(name) / CONFIG_FILE).is_file():
         from formation_control.policy.controller import PolicyController
         from formation_control.policy.observer import Observer
@@ -44,5 +48,6 @@ def controller_factory(name: str, params: WorldParams, model_dir: str | Path | N
 
         path = model_dir or (shipped_model_dir(name) if name.startswith(POLICY_PREFIX) else name)
         policy = OnnxPolicy(path, params.a_max_mps2, params.beta_max_radps2)
-        return lambda world: PolicyController(Observer(params, world.slots_m, world.geom.angles_rad), policy)
+        return lambda world: PolicyController(Observer(params, world.slots_m, world.geom.angles_rad, backend=backend),
+                                              policy)
     raise ValueError(f"unknown method '{name}' (choose from {', '.join(METHODS)}, or a model directory)")

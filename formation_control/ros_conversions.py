@@ -10,7 +10,7 @@ from nav_msgs.msg import Odometry
 from sensor_msgs.msg import LaserScan
 from visualization_msgs.msg import Marker, MarkerArray
 
-from sim_world.lidar import BeamGeometry
+from sim_world.beams import BeamGeometry
 
 
 def stamp(t_s: float) -> Time:

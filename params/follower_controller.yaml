@@ -7,6 +7,7 @@ follower_controller:
     formation_radius_m: 2.1
     controller: ddpg-stream
     model_dir: ""
+    avoidance_backend: numpy
     data_timeout_s: 0.5
     dt_s: 0.1
     v_max_mps: 0.5

@@ -9,26 +9,11 @@ against.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 import numba
 import numpy as np
 
-
-@dataclass(frozen=True)
-class BeamGeometry:
-    """Beam angles in the robot frame (x forward, y left; REP 103)."""
-
-    n_beams: int
-    angle_min_rad: float
-    angle_increment_rad: float
-    range_min_m: float
-    range_max_m: float
-
-    @property
-    def angles_rad(self) -> np.ndarray:
-        """(n_beams,)"""
-        return self.angle_min_rad + self.angle_increment_rad * np.arange(self.n_beams)
+from sim_world.beams import BeamGeometry
 
 
 def finalize_returns(true_ranges_m: np.ndarray, noise_m: np.ndarray, geom: BeamGeometry) -> np.ndarray:

@@ -5,9 +5,8 @@ import math
 
 import numpy as np
 
-from formation_control.avoidance.cylinder import Cylinders
-from formation_control.avoidance.fast import FastCylinders
-from formation_control.avoidance.intervals import Intervals
+from formation_control.avoidance.cylinder import Cylinders, virtual_cylinders
+from formation_control.avoidance.intervals import Intervals, find_intervals
 from formation_control.avoidance.params import AvoidanceParams
 
 SIDE_SIGN = np.array([-1.0, 1.0])  # the robot passes an LHS cylinder on its right (psi < 0), RHS on its left
@@ -45,16 +44,29 @@ class StreamAvoidance:
     the (bound-checked) current c.
     """
 
-    def __init__(self, params: AvoidanceParams, angles_rad: np.ndarray) -> None:
+    def __init__(self, params: AvoidanceParams, angles_rad: np.ndarray, backend: str = "numba") -> None:
+        """``backend``: 'numba' (the batched fast path) or 'numpy' (the reference it is tested
+        against; enough for one robot, and a controller then never imports numba)."""
         self.p = params
         self.angles_rad = np.asarray(angles_rad, dtype=float)
-        self._cylinders = FastCylinders(self.angles_rad, params)
+        if backend == "numba":
+            from formation_control.avoidance.fast import FastCylinders
+
+            self._cylinders = FastCylinders(self.angles_rad, params)
+        elif backend == "numpy":
+            self._cylinders = self._reference_cylinders
+        else:
+            raise ValueError(f"backend must be 'numba' or 'numpy', got '{backend}'")
         self._avoid: np.ndarray | None = None  # (W, F, 2)
         self._alpha_start: np.ndarray | None = None  # (W, F, 2) outward angle u of the start ray
         self.c_desired: np.ndarray | None = None  # (W, F, 2)
 
     def reset(self) -> None:
         self._avoid = self._alpha_start = self.c_desired = None
+
+    def _reference_cylinders(self, ranges_m: np.ndarray) -> tuple[Intervals, Cylinders]:
+        iv = find_intervals(ranges_m, self.angles_rad, self.p.detect_range_m, self.p.gap_beams)
+        return iv, virtual_cylinders(ranges_m, self.angles_rad, iv, self.p)
 
     def update(self, ranges_m: np.ndarray) -> tuple[Intervals, Cylinders, np.ndarray]:
         """One step from scans (W, F, B). Returns intervals, cylinders and c (W, F, 2)."""

@@ -43,11 +43,11 @@ def flow_direction(centre_m: np.ndarray, radius_m: np.ndarray) -> np.ndarray:
 class StreamController:
     def __init__(self, world: WorldParams, slots_m: np.ndarray, angles_rad: np.ndarray,
                  avoidance: AvoidanceParams | None = None, gains: StreamControllerParams | None = None,
-                 tracking: TrackingParams | None = None) -> None:
+                 tracking: TrackingParams | None = None, backend: str = "numba") -> None:
         self.world = world
         self.gains = gains or StreamControllerParams()
         self.tracking = TrackingController(world, slots_m, tracking)
-        self.avoidance = StreamAvoidance(avoidance or AvoidanceParams(), angles_rad)
+        self.avoidance = StreamAvoidance(avoidance or AvoidanceParams(), angles_rad, backend)
         self._ahead = np.abs(np.asarray(angles_rad)) <= np.radians(self.gains.brake_cone_deg)  # (B,)
         self.cylinders = None  # the last step's (Cylinders, avoid flags (W, F, 2)), for display
 

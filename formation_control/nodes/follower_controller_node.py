@@ -32,7 +32,7 @@ from formation_control.ros_conversions import (
     stamp_ns,
 )
 from formation_control.ros_params import declare
-from sim_world.lidar import BeamGeometry
+from sim_world.beams import BeamGeometry
 from sim_world.params import WorldParams
 from sim_world.sensing import Measurements
 
@@ -60,7 +60,9 @@ class FollowerControllerNode(Node):
                                  math.radians(p.lidar_angle_increment_deg), 0.0, p.lidar_range_max_m)
         slot = p.formation_radius_m * np.array([[math.cos(math.radians(p.slot_angle_deg)),
                                                  math.sin(math.radians(p.slot_angle_deg))]])
-        factory = controller_factory(p.controller, self.world_params, model_dir=p.model_dir or None)  # ModelError exits
+        # numpy avoidance by default: the node then never loads numba (memory); a ModelError exits
+        factory = controller_factory(p.controller, self.world_params, model_dir=p.model_dir or None,
+                                     backend=p.avoidance_backend)
         self.controller = factory(_OneRobotWorld(slot, self.geom))
         self.controller.reset()
         self.latest: dict[str, tuple[int, object]] = {}

@@ -16,7 +16,7 @@ from visualization_msgs.msg import MarkerArray
 
 from formation_control.nodes.runner import RELIABLE
 from formation_control.ros_conversions import bearings_to_markers, ranges_to_scan, state_to_odometry
-from sim_world.lidar import BeamGeometry
+from sim_world.beams import BeamGeometry
 
 INPUT_ORDER = ("odom", "relative", "bearings", "scan")  # the scan last: scan -> cmd latency
 

@@ -17,7 +17,7 @@ class DDPGConfig:
     env: EnvParams = field(default_factory=EnvParams)
     total_env_steps: int = spec(80_000, "Vector steps (each = n_worlds x n_followers transitions)", 1, 10**9)
     hidden: tuple = spec((64, 128, 128), "Hidden layers of actor and critic (paper)")
-    head: str = spec("tanh", "Actor head: tanh (measured better) or softmax (the paper)")
+    head: str = spec("tanh", "Actor head: tanh (default; see docs/TRAINING.md for the measured comparison) or softmax (the paper)")
     actor_lr: float = spec(1e-4, "Actor learning rate, Adam (paper)", 0.0, 1.0)
     critic_lr: float = spec(1e-3, "Critic learning rate, Adam (paper)", 0.0, 1.0)
     batch_size: int = spec(1024, "Minibatch of follower transitions (paper)", 1, 10**6)

@@ -30,3 +30,23 @@ def test_shipped_policy_runs_without_torch():
         "m, _ = run_episodes(p, controller_factory('ddpg-stream', p), [0], 10)\n"
         "assert m.result()['tracking_error_m'] >= 0\n")
     subprocess.run([sys.executable, "-c", code], check=True)
+
+
+def test_one_robot_controller_never_loads_numba():
+    """What the follower_controller node runs (numpy avoidance + ONNX actor) keeps numba out."""
+    code = (
+        "import sys\nimport numpy as np\n"
+        "from formation_control.methods import controller_factory\n"
+        "from sim_world.beams import BeamGeometry\n"
+        "from sim_world.params import WorldParams\n"
+        "from sim_world.sensing import Measurements\n"
+        "p = WorldParams(n_followers=1, slot_angles_deg=())\n"
+        "class W:\n    slots_m = np.array([[2.1, 0.0]])\n    geom = BeamGeometry(120, -np.pi, np.radians(3.0), 0.0, 2.0)\n"
+        "for name in ('ddpg-stream', 'stream-controller'):\n"
+        "    c = controller_factory(name, p, backend='numpy')(W())\n    c.reset()\n"
+        "    scan = np.full((1, 1, 120), np.inf); scan[0, 0, 55:65] = 0.5\n"
+        "    m = Measurements(scan, np.zeros((1, 1)), np.zeros((1, 1)), np.zeros((1, 1)), np.array([[[5.0, np.nan]]]),\n"
+        "                     np.zeros((1, 1, 2)), np.array([[[True, False]]]), np.array([[np.pi]]), np.array([[True]]))\n"
+        "    assert np.all(np.isfinite(c.act(m)))\n"
+        "assert 'numba' not in sys.modules, 'numba was imported'\n")
+    subprocess.run([sys.executable, "-c", code], check=True)
