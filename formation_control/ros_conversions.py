@@ -18,6 +18,11 @@ def stamp(t_s: float) -> Time:
     return Time(sec=sec, nanosec=int(round((t_s - sec) * 1e9)))
 
 
+def stamp_from_ns(t_ns: int) -> Time:
+    """Exact: no float round trip, so a command carries its input's stamp bit for bit."""
+    return Time(sec=t_ns // 1_000_000_000, nanosec=t_ns % 1_000_000_000)
+
+
 def stamp_ns(t: Time) -> int:
     return int(t.sec) * 1_000_000_000 + int(t.nanosec)
 
@@ -113,7 +118,7 @@ def cylinders_to_markers(centre_m: np.ndarray, radius_m: np.ndarray, avoid: np.n
     out = MarkerArray()
     for side in range(2):
         mk = Marker()
-        mk.header.stamp.sec, mk.header.stamp.nanosec = t_ns // 1_000_000_000, t_ns % 1_000_000_000
+        mk.header.stamp = stamp_from_ns(t_ns)
         mk.header.frame_id, mk.ns, mk.id = frame, ns, side
         mk.type = Marker.CYLINDER
         mk.action = Marker.ADD if avoid[side] else Marker.DELETE

@@ -29,6 +29,7 @@ from formation_control.ros_conversions import (
     cylinders_to_markers,
     odometry_to_state,
     scan_to_ranges,
+    stamp_from_ns,
     stamp_ns,
 )
 from formation_control.ros_params import declare
@@ -124,7 +125,7 @@ class FollowerControllerNode(Node):
 
     def publish(self, t_ns: int, a: float, beta: float, v: float, omega: float) -> None:
         cmd = AccelStamped()
-        cmd.header.stamp.sec, cmd.header.stamp.nanosec = t_ns // 1_000_000_000, t_ns % 1_000_000_000
+        cmd.header.stamp = stamp_from_ns(t_ns)
         cmd.header.frame_id = f"robot_{self.p.robot_index}/base_link"
         cmd.accel.linear.x, cmd.accel.angular.z = a, beta
         self.pub_accel.publish(cmd)

@@ -15,7 +15,7 @@ from sensor_msgs.msg import LaserScan
 from visualization_msgs.msg import MarkerArray
 
 from formation_control.nodes.runner import RELIABLE
-from formation_control.ros_conversions import bearings_to_markers, ranges_to_scan, state_to_odometry
+from formation_control.ros_conversions import bearings_to_markers, ranges_to_scan, stamp_ns, state_to_odometry
 from sim_world.beams import BeamGeometry
 
 INPUT_ORDER = ("odom", "relative", "bearings", "scan")  # the scan last: scan -> cmd latency
@@ -62,8 +62,7 @@ class ControllerProbe:
         for name in INPUT_ORDER:
             if name != skip:
                 if name == "scan":
-                    self.sent_s[msgs["scan"].header.stamp.sec * 1_000_000_000 + msgs["scan"].header.stamp.nanosec] = \
-                        time.perf_counter()
+                    self.sent_s[stamp_ns(msgs["scan"].header.stamp)] = time.perf_counter()
                 self.pubs[name].publish(msgs[name])
 
     def run(self, seconds: float, rate_hz: float = 10.0, skip: str | None = None) -> list[AccelStamped]:
@@ -82,7 +81,7 @@ class ControllerProbe:
         """Scan publish -> matching command receipt, for every computed command."""
         out = []
         for t_rx, m in self.commands:
-            key = m.header.stamp.sec * 1_000_000_000 + m.header.stamp.nanosec
+            key = stamp_ns(m.header.stamp)
             if m.header.frame_id and key in self.sent_s:
                 out.append(t_rx - self.sent_s[key])
         return np.array(out)

@@ -11,13 +11,12 @@ from sim_world.sensing import Measurements
 class PolicyController:
     def __init__(self, observer: Observer, policy: OnnxPolicy) -> None:
         self.observer, self.policy = observer, policy
-        self.last_observation = None
         self.cylinders = None  # the last step's (Cylinders, avoid flags (W, F, 2)), for display
 
     def reset(self) -> None:
         self.observer.reset()
 
     def act(self, m: Measurements) -> np.ndarray:
-        ob = self.last_observation = self.observer.observe(m)
+        ob = self.observer.observe(m)
         self.cylinders = (ob.cylinders, ob.avoid)
-        return self.policy(self.last_observation.obs)
+        return self.policy(ob.obs)
