@@ -125,7 +125,8 @@ def cmd_demo(args: argparse.Namespace) -> int:
 
     out = Path(args.out)
     try:
-        bag = run_trial(args.followers, args.steps, args.seed, out, args.controller, args.timeout)
+        bag = run_trial(args.followers, args.steps, args.seed, out, args.controller, args.timeout,
+                        args.command_interface)
     except RuntimeError as exc:
         print(f"formation-control demo: error: {exc}", file=sys.stderr)
         return 1
@@ -186,6 +187,8 @@ def build_parser() -> argparse.ArgumentParser:
     demo.add_argument("--seed", type=int, default=0, help="world seed (default 0)")
     demo.add_argument("--controller", default="ddpg-stream", choices=METHODS,
                       help="controller run by every follower_controller node (default ddpg-stream, the shipped policy)")
+    demo.add_argument("--command-interface", choices=("accel", "vel"), default="accel",
+                      help="the simulator reads cmd_accel (AccelStamped, default) or cmd_vel (Twist)")
     demo.add_argument("--timeout", type=float, default=1800.0, help="give up after this many seconds (default 1800)")
     demo.add_argument("--out", required=True, help="output directory: bag/, metrics.json, trajectories.png, logs/")
     demo.set_defaults(func=cmd_demo)

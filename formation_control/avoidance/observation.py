@@ -1,10 +1,10 @@
 """The fixed-width observation of eq. (10), one layout for training, evaluation and the node.
 
-Layout version 2 (``OBS_LAYOUT_VERSION``; width 6 + 2K + 12 + 6 + 4 with K nearest neighbours):
+Layout version 3 (``OBS_LAYOUT_VERSION``; width 6 + 2K + 12 + 6 + 4 with K nearest neighbours):
 
 | block | entries | absent default |
 | --- | --- | --- |
-| e | e_x, e_y [m] in the robot frame (e rotated by -alpha) | dead-reckoned while the navigator is not heard |
+| e | e_x, e_y [m] in the robot frame (e rotated by -alpha), norm clipped to ``E_OBS_MAX_M`` | dead-reckoned while the navigator is not heard |
 | own | v0_x, v0_y [m/s] estimated navigator velocity in the robot frame, v [m/s], omega [rad/s] | 0 before the first estimate |
 | P_i | K x (range [m], bearing [rad]) to the nearest neighbours, nearest first | (connection zone, 0) |
 | P_sensor | per side (LHS, RHS) x (start, m, end) x (range [m], angle [rad]) | (detect range, 0) |
@@ -14,7 +14,10 @@ Layout version 2 (``OBS_LAYOUT_VERSION``; width 6 + 2K + 12 + 6 + 4 with K neare
 Version 1 gave e in the world frame beside (cos alpha, sin alpha); version 2 gives the same
 information (e, alpha) without the world's rotation, which the policy then need not learn, and
 adds the navigator velocity the tracking law also uses (a follower estimates it from its own
-measurements). The stream block is an addition to eq. (10): the avoidance cost depends on it,
+measurements). Version 3 clips the norm of e (the direction is kept): a follower that has
+fallen far behind needs only the direction to its slot, and a policy never sees an error larger
+than those it was trained on (version 2 policies, fed 5-10 m errors they had never met, could
+lock into spinning on the spot and lose the formation for good). The stream block is an addition to eq. (10): the avoidance cost depends on it,
 so the policy is given it.
 """
 from __future__ import annotations
@@ -23,7 +26,8 @@ import numpy as np
 
 from formation_control.avoidance.cylinder import Cylinders
 
-OBS_LAYOUT_VERSION = 2
+OBS_LAYOUT_VERSION = 3
+E_OBS_MAX_M = 3.0  # norm clip of e in the observation; training starts followers up to this far off (EnvParams)
 
 
 def obs_layout(n_neighbours: int) -> list[tuple[str, int]]:
@@ -55,6 +59,12 @@ def to_robot_frame(vec: np.ndarray, heading_rad: np.ndarray) -> np.ndarray:
     return np.stack([c * vec[..., 0] + s * vec[..., 1], -s * vec[..., 0] + c * vec[..., 1]], axis=-1)
 
 
+def clip_norm(vec: np.ndarray, max_norm: float) -> np.ndarray:
+    """Vectors (..., 2) scaled down to at most ``max_norm``, direction kept."""
+    norm = np.linalg.norm(vec, axis=-1, keepdims=True)
+    return vec * np.minimum(1.0, max_norm / np.maximum(norm, 1e-12))
+
+
 def build_observation(
     e_m: np.ndarray, nav_velocity_mps: np.ndarray, heading_rad: np.ndarray, speed_mps: np.ndarray,
     yaw_rate_radps: np.ndarray, neighbours: np.ndarray, cyl: Cylinders, avoid: np.ndarray, c_error: np.ndarray,
@@ -65,7 +75,7 @@ def build_observation(
     rays = np.where(avoid[..., None, None], cyl.rays, np.array([detect_range_m, 0.0]))  # (W, F, 2, 3, 2)
     v0 = to_robot_frame(nav_velocity_mps, heading_rad)
     blocks = [
-        to_robot_frame(np.nan_to_num(e_m, nan=0.0), heading_rad),
+        to_robot_frame(clip_norm(np.nan_to_num(e_m, nan=0.0), E_OBS_MAX_M), heading_rad),
         np.stack([v0[..., 0], v0[..., 1], speed_mps, yaw_rate_radps], axis=-1),
         neighbours,
         rays.reshape(*rays.shape[:-3], 12),

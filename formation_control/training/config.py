@@ -30,8 +30,8 @@ class DDPGConfig:
     grad_clip: float = spec(10.0, "Max gradient norm of either network", 0.0, 1e6)
     threads: int = spec(1, "torch and numba threads", 1, 256)
     val_every_episodes: int = spec(10, "Validate the actor (no noise) every this many episodes", 1, 10**6)
-    val_worlds: int = spec(8, "Validation worlds (seeds 900000 + w, the same every time)", 1, 4096)
-    val_steps: int = spec(1000, "Steps of each validation episode", 1, 100000)
+    val_worlds: int = spec(16, "Validation worlds (seeds 900000 + w, the same every time)", 1, 4096)
+    val_steps: int = spec(2500, "Steps of each validation episode (the evaluation's length)", 1, 100000)
     log_every_episodes: int = spec(1, "CSV row every this many episodes", 1, 10**6)
     checkpoint_every_episodes: int = spec(20, "Checkpoint every this many episodes", 1, 10**6)
 

@@ -22,6 +22,7 @@ import numpy as np
 from formation_control.avoidance.costs import COSTS, apf_cost, exponential_cost, stream_cost, tracking_cost
 from formation_control.avoidance.observation import obs_width
 from formation_control.policy.observer import N_NEIGHBOURS, Observation, Observer
+from sim_world.dynamics import ALPHA
 from sim_world.params import WorldParams, spec
 from sim_world.world import World
 
@@ -34,7 +35,9 @@ class EnvParams:
     reward_scale: float = spec(0.1, "Reward = -scale * (tracking cost + avoidance cost)", 1e-6, 1e6)
     tracking_weight: float = spec(1.0, "Q_e = weight * I in the tracking cost e^T Q_e e (eq. 7; the paper leaves Q_e open)",
                                   1e-6, 1e6)
-    start_jitter_m: float = spec(1.0, "Followers start up to this far from their slots (uniform disc) [m]", 0.0, 10.0)
+    start_jitter_m: float = spec(3.0, "Followers start up to this far from their slots (uniform disc) [m]", 0.0, 10.0)
+    start_heading_jitter_deg: float = spec(90.0, "Followers start headed up to this far off the navigator's heading "
+                                           "(uniform) [deg]", 0.0, 180.0)
     apf_gain: float = spec(1.0, "Gain of the APF cost", 0.0, 1e6)
     exp_gain: float = spec(1.0, "Gain of the exponential cost", 0.0, 1e6)
     exp_scale_m: float = spec(0.2, "Length scale of the exponential cost [m]", 1e-6, 100.0)
@@ -82,12 +85,13 @@ class FormationVecEnv:
                  else train_world_seeds(self.seed, self.episode, self.n_worlds))
         self.world = World(self.world_params, seeds)
         w = self.world
-        if self.env.start_jitter_m > 0 and not self.validation:
+        if not self.validation:
             shape = (self.n_worlds, self.n_followers)
             r = self.env.start_jitter_m * np.sqrt(self._jitter_rng.random(shape))
             phi = 2 * np.pi * self._jitter_rng.random(shape)
             w.state[..., 0] += r * np.cos(phi)
             w.state[..., 1] += r * np.sin(phi)
+            w.state[..., ALPHA] += np.deg2rad(self.env.start_heading_jitter_deg) * self._jitter_rng.uniform(-1, 1, shape)
         if self.observer is None:
             self.observer = Observer(self.world_params, w.slots_m, w.geom.angles_rad)
         self.observer.reset()

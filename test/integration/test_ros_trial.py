@@ -15,12 +15,15 @@ from sim_world.params import WorldParams
 STEPS, FOLLOWERS, SEED = 60, 4, 3
 
 
-@pytest.fixture(scope="module", params=["stream-controller", "ddpg-stream"])
+@pytest.fixture(scope="module", params=[("stream-controller", "accel"), ("ddpg-stream", "accel"),
+                                        ("stream-controller", "vel")], ids=lambda p: "-".join(p))
 def trial(request, tmp_path_factory):
+    """A trial per (controller, command interface the simulator reads)."""
     os.environ["ROS_DOMAIN_ID"] = str(120 + os.getpid() % 100)
     out = tmp_path_factory.mktemp("trial")
-    bag = run_trial(FOLLOWERS, STEPS, SEED, out, request.param, timeout_s=300)
-    return request.param, bag, report(bag)
+    controller, interface = request.param
+    bag = run_trial(FOLLOWERS, STEPS, SEED, out, controller, timeout_s=300, command_interface=interface)
+    return controller, bag, report(bag)
 
 
 def test_bag_has_every_topic_with_consistent_counts(trial):
@@ -47,6 +50,8 @@ def test_ros_trial_matches_offline_simulator(trial):
     float32 ranges (relative error 6e-8) and quaternion headings; those roundings move the
     fitted cylinders by ~1e-7 m and the trajectories by far less than a millimetre. The
     policy sees the same float32 observation either way (one ONNX model, one Observer).
+    Driven by cmd_vel the simulator recovers the accelerations as (v_cmd - v) / dt from the
+    controller's integrated (float64) velocities, exact up to float rounding.
     """
     controller, _, (_, data) = trial
     fol, nav, contacts = trial_arrays(data)

@@ -7,6 +7,7 @@ from hypothesis import given, settings, strategies as st
 from formation_control.avoidance.costs import apf_cost, exponential_cost, stream_cost, tracking_cost
 from formation_control.avoidance.cylinder import circumcircle, lsq_circle, virtual_cylinders
 from formation_control.avoidance.intervals import find_intervals, front_beams
+from formation_control.avoidance.observation import E_OBS_MAX_M, clip_norm
 from formation_control.avoidance.params import AvoidanceParams
 from formation_control.avoidance.stream import StreamAvoidance, bound_value, robot_stream_value, stream_value
 from formation_control.controllers.stream import flow_direction
@@ -197,3 +198,10 @@ def test_degenerate_scans(case):
     if case in ("one-ray", "two-rays"):
         assert not cyl.fitted.any()  # default cylinder
     assert np.all(np.isfinite(robot_stream_value(cyl, 1.0)))
+
+
+def test_observation_clips_the_error_norm_and_keeps_its_direction():
+    e = np.array([[[6.0, -8.0], [0.3, 0.4], [0.0, 0.0]]])  # (W=1, F=3, 2)
+    out = clip_norm(e, E_OBS_MAX_M)
+    assert np.allclose(out[0, 0], [0.6 * E_OBS_MAX_M, -0.8 * E_OBS_MAX_M])
+    assert np.array_equal(out[0, 1:], e[0, 1:])
