@@ -26,8 +26,10 @@ from sim_world.params import WorldParams
 from sim_world.world import World
 
 
-def compute_times_s(controller: str, steps: int, backend: str) -> np.ndarray:
-    """The core step of one follower_controller (W = F = 1) on measurements of a real rollout."""
+def compute_times_s(controller: str, steps: int, backend: str, gap_s: float = 0.0) -> np.ndarray:
+    """The core step of one follower_controller (W = F = 1) on measurements of a real rollout.
+    ``gap_s`` sleeps between steps as a node at 10-20 Hz does: the caches are then cold, and on
+    this machine a step costs 2-3 times the back-to-back figure."""
     params = WorldParams(n_followers=1, slot_angles_deg=())
     world = World(params, [0])
     ctrl = controller_factory(controller, params, backend=backend)(world)
@@ -40,6 +42,7 @@ def compute_times_s(controller: str, steps: int, backend: str) -> np.ndarray:
         times.append(time.perf_counter() - t0)
         world.step(u)
         m = world.measure()
+        time.sleep(gap_s)
     return np.array(times[10:])  # skip the first calls (allocation, numba dispatch)
 
 
@@ -123,10 +126,14 @@ def main() -> None:
     print(f"controller compute per step      {pct(compute)}   (avoidance_backend numpy, the default)")
     compute_numba = compute_times_s(args.controller, 2000, "numba")
     print(f"                                 {pct(compute_numba)}   (avoidance_backend numba)")
+    compute_cold = compute_times_s(args.controller, 300, "numpy", gap_s=0.05)
+    print(f"  with 50 ms between steps       {pct(compute_cold)}   (numpy; as in a 20 Hz node: cold caches)")
     lat = latency_s(args.controller, 15.0)
     print(f"scan -> cmd through DDS          {pct(lat)}")
     figures = {"compute_p50_ms": 1e3 * np.percentile(compute, 50), "compute_p99_ms": 1e3 * np.percentile(compute, 99),
                "compute_numba_p99_ms": 1e3 * np.percentile(compute_numba, 99),
+               "compute_cold_p50_ms": 1e3 * np.percentile(compute_cold, 50),
+               "compute_cold_p99_ms": 1e3 * np.percentile(compute_cold, 99),
                "latency_p50_ms": 1e3 * np.percentile(lat, 50), "latency_p99_ms": 1e3 * np.percentile(lat, 99)}
     for n in (4, 8):
         rate, rss = lockstep_rate(n, args.steps, args.controller)
