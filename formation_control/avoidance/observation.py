@@ -11,14 +11,14 @@ Layout version 3 (``OBS_LAYOUT_VERSION``; width 6 + 2K + 12 + 6 + 4 with K neare
 | o_cyl | per side x (x_cyl, y_cyl, r) [m] in the robot frame | (0, 0, 0) |
 | stream | per side x (avoid flag, c - c_desired) | (0, 0) |
 
-Version 1 gave e in the world frame beside (cos alpha, sin alpha); version 2 gives the same
+Version 1 gave e in the world frame beside (cos alpha, sin alpha); version 2 gave the same
 information (e, alpha) without the world's rotation, which the policy then need not learn, and
-adds the navigator velocity the tracking law also uses (a follower estimates it from its own
+added the navigator velocity the tracking law also uses (a follower estimates it from its own
 measurements). Version 3 clips the norm of e (the direction is kept): a follower that has
 fallen far behind needs only the direction to its slot, and a policy never sees an error larger
 than those it was trained on (version 2 policies, fed 5-10 m errors they had never met, could
-lock into spinning on the spot and lose the formation for good). The stream block is an addition to eq. (10): the avoidance cost depends on it,
-so the policy is given it.
+lock into turning on the spot and lose the formation for good). The stream block is an
+addition to eq. (10): the avoidance cost depends on it, so the policy is given it.
 """
 from __future__ import annotations
 
