@@ -18,6 +18,7 @@ from formation_control.training.config import DDPGConfig
 from formation_control.training.env import EnvParams, FormationVecEnv, train_world_seeds
 from formation_control.training.export import export_policy
 from formation_control.training.networks import Actor
+from sim_world.dynamics import ALPHA, wrap_angle
 from formation_control.training.train import train
 from sim_world.params import WorldParams
 
@@ -83,6 +84,22 @@ def test_env_truncates_and_bootstraps_from_the_final_observation():
         assert truncated.all() == (k == 4)
     assert "final_obs" in info and not np.array_equal(info["final_obs"], nxt)
     assert env.episode == 1
+
+
+def test_training_starts_off_the_slots_within_the_jitter_and_validation_at_them():
+    env_params = EnvParams(n_worlds=8)
+    for validation in (False, True):
+        env = FormationVecEnv(WorldParams(), env_params, seed=0, validation=validation)
+        env.reset()
+        w = env.world
+        off_m = np.linalg.norm(w.tracking_error(), axis=-1)  # (W, F)
+        heading_off = np.abs(wrap_angle(w.state[..., ALPHA] - w.nav_state[:, None, ALPHA]))
+        if validation:
+            assert np.allclose(off_m, 0.0) and np.allclose(heading_off, 0.0)
+        else:
+            assert off_m.max() <= env_params.start_jitter_m and off_m.max() > 0.5 * env_params.start_jitter_m
+            assert heading_off.max() <= np.radians(env_params.start_heading_jitter_deg) + 1e-12
+            assert heading_off.max() > 0.5 * np.radians(env_params.start_heading_jitter_deg)
 
 
 def test_training_worlds_never_evaluation_worlds():
