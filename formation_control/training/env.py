@@ -20,7 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from formation_control.avoidance.costs import COSTS, apf_cost, exponential_cost, stream_cost, tracking_cost
-from formation_control.avoidance.observation import obs_width
+from formation_control.avoidance.observation import E_OBS_MAX_M, obs_width
 from formation_control.policy.observer import N_NEIGHBOURS, Observation, Observer
 from sim_world.dynamics import ALPHA
 from sim_world.params import WorldParams, spec
@@ -35,7 +35,8 @@ class EnvParams:
     reward_scale: float = spec(0.1, "Reward = -scale * (tracking cost + avoidance cost)", 1e-6, 1e6)
     tracking_weight: float = spec(1.0, "Q_e = weight * I in the tracking cost e^T Q_e e (eq. 7; the paper leaves Q_e open)",
                                   1e-6, 1e6)
-    start_jitter_m: float = spec(3.0, "Followers start up to this far from their slots (uniform disc) [m]", 0.0, 10.0)
+    start_jitter_m: float = spec(E_OBS_MAX_M, "Followers start up to this far from their slots (uniform disc; by "
+                                 "default the observation's |e| clip) [m]", 0.0, 10.0)
     start_heading_jitter_deg: float = spec(90.0, "Followers start headed up to this far off the navigator's heading "
                                            "(uniform) [deg]", 0.0, 180.0)
     apf_gain: float = spec(1.0, "Gain of the APF cost", 0.0, 1e6)

@@ -18,8 +18,8 @@ from formation_control.training.config import DDPGConfig
 from formation_control.training.env import EnvParams, FormationVecEnv, train_world_seeds
 from formation_control.training.export import export_policy
 from formation_control.training.networks import Actor
-from sim_world.dynamics import ALPHA, wrap_angle
 from formation_control.training.train import train
+from sim_world.dynamics import ALPHA, wrap_angle
 from sim_world.params import WorldParams
 
 WIDTH = obs_width(3)
