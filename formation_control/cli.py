@@ -126,7 +126,7 @@ def cmd_demo(args: argparse.Namespace) -> int:
     out = Path(args.out)
     try:
         bag = run_trial(args.followers, args.steps, args.seed, out, args.controller, args.timeout,
-                        args.command_interface)
+                        args.command_interface, args.mode)
     except RuntimeError as exc:
         print(f"formation-control demo: error: {exc}", file=sys.stderr)
         return 1
@@ -189,6 +189,8 @@ def build_parser() -> argparse.ArgumentParser:
                       help="controller run by every follower_controller node (default ddpg-stream, the shipped policy)")
     demo.add_argument("--command-interface", choices=("accel", "vel"), default="accel",
                       help="the simulator reads cmd_accel (AccelStamped, default) or cmd_vel (Twist)")
+    demo.add_argument("--mode", choices=("lockstep", "realtime"), default="lockstep",
+                      help="lockstep (default: deterministic, faster than real time) or realtime (10 Hz wall clock)")
     demo.add_argument("--timeout", type=float, default=1800.0, help="give up after this many seconds (default 1800)")
     demo.add_argument("--out", required=True, help="output directory: bag/, metrics.json, trajectories.png, logs/")
     demo.set_defaults(func=cmd_demo)

@@ -22,9 +22,10 @@ def node_cmd(module: str, *ros_args: str) -> list[str]:
 
 
 def run_trial(followers: int, steps: int, seed: int, out: Path, controller: str, timeout_s: float,
-              command_interface: str = "accel") -> Path:
+              command_interface: str = "accel", mode: str = "lockstep") -> Path:
     """Run the trial; returns the bag path. Raises RuntimeError with a one-line reason.
-    ``command_interface``: the simulator drives the robots from 'accel' (cmd_accel) or 'vel' (cmd_vel)."""
+    ``command_interface``: the simulator drives the robots from 'accel' (cmd_accel) or 'vel' (cmd_vel);
+    ``mode``: the simulator's 'lockstep' or 'realtime' (10 Hz wall clock)."""
     out.mkdir(parents=True, exist_ok=True)
     bag = out / "bag"
     if bag.exists():
@@ -50,7 +51,7 @@ def run_trial(followers: int, steps: int, seed: int, out: Path, controller: str,
                                          "-p", "use_sim_time:=true"))
         start("sim_world", node_cmd("sim_world_node", "-p", f"world_seed:={seed}", "-p", f"steps:={steps}",
                                     "-p", "min_scan_subscribers:=2", "-p", "wait_for_recorder:=true",
-                                    "-p", f"command_interface:={command_interface}", *world))
+                                    "-p", f"command_interface:={command_interface}", "-p", f"mode:={mode}", *world))
         sim = procs["sim_world"]
         t0 = time.monotonic()
         with tqdm(total=steps, desc="ROS trial", unit="step", disable=None) as bar:

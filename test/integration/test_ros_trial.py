@@ -2,6 +2,7 @@
 offline simulator on the same world seed."""
 import json
 import os
+import re
 
 import numpy as np
 import pytest
@@ -64,3 +65,23 @@ def test_ros_trial_matches_offline_simulator(trial):
     assert np.max(np.abs(fol - offline["followers_m"][1:k + 1])) < 1e-4
     assert np.max(np.abs(nav - offline["navigator_m"][1:k + 1])) < 1e-9
     assert np.array_equal(contacts, offline["contact"])
+
+
+def test_realtime_trial_is_paced_by_the_wall_clock(tmp_path):
+    """Real-time mode steps every dt of wall time whatever the controllers do: every sensor
+    message is there, the controllers answer (nearly) every step, and the run takes at least
+    the trial's simulated duration (lockstep runs this trial several times faster)."""
+    os.environ["ROS_DOMAIN_ID"] = str(120 + os.getpid() % 100)
+    steps = 30
+    bag = run_trial(FOLLOWERS, steps, SEED, tmp_path, "stream-controller", timeout_s=300, mode="realtime")
+    metrics, data = report(bag)
+    counts = data["counts"]
+    for i in range(FOLLOWERS):
+        assert counts[f"/robot_{i}/scan"] == counts[f"/robot_{i}/odom"] == steps
+        assert counts[f"/robot_{i}/cmd_accel"] >= steps - 3
+    assert all(np.isfinite(v) for v in metrics.values())
+    log = (tmp_path / "logs" / "sim_world.log").read_text()
+    start = float(re.search(r"\[(\d+\.\d+)\] \[sim_world\]: all nodes matched", log).group(1))
+    done = float(re.search(r"\[(\d+\.\d+)\] \[sim_world\]: done", log).group(1))
+    dt_s = WorldParams().dt_s
+    assert done - start >= 0.95 * (steps - 1) * dt_s
