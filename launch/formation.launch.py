@@ -1,4 +1,9 @@
-"""ros2 launch formation_control formation.launch.py followers:=4 seed:=0 steps:=1000 controller:=ddpg-stream"""
+"""ros2 launch formation_control formation.launch.py followers:=4 seed:=0 steps:=1000 controller:=ddpg-stream
+
+Every node reads its YAML from the package's params/ first; the arguments override it."""
+import os
+
+from ament_index_python.packages import get_package_share_directory
 from launch import LaunchDescription
 from launch.actions import DeclareLaunchArgument, OpaqueFunction
 from launch.substitutions import LaunchConfiguration
@@ -12,16 +17,18 @@ def nodes(context):
     controller = LaunchConfiguration("controller").perform(context)
     slots = [360.0 * i / n for i in range(n)]
     world = {"n_followers": n, "slot_angles_deg": slots}
+    params = os.path.join(get_package_share_directory("formation_control"), "params")
     out = [
         Node(package="formation_control", executable="sim_world", name="sim_world",
-             parameters=[{**world, "world_seed": seed, "steps": steps}]),
+             parameters=[os.path.join(params, "sim_world.yaml"), {**world, "world_seed": seed, "steps": steps}]),
         Node(package="formation_control", executable="navigator", name="navigator",
-             parameters=[{**world, "world_seed": seed}]),
+             parameters=[os.path.join(params, "navigator.yaml"), {**world, "world_seed": seed}]),
     ]
     for i in range(n):
         out.append(Node(package="formation_control", executable="follower_controller", namespace=f"robot_{i}",
                         name="follower_controller",
-                        parameters=[{"robot_index": i, "slot_angle_deg": slots[i], "controller": controller,
+                        parameters=[os.path.join(params, "follower_controller.yaml"),
+                                    {"robot_index": i, "slot_angle_deg": slots[i], "controller": controller,
                                      "use_sim_time": True}]))
     return out
 

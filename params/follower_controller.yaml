@@ -1,6 +1,8 @@
 # Parameters of one follower_controller node (defaults: formation_control/node_params.py,
 # ControllerNodeParams). Start it in the robot's namespace: --ros-args -r __ns:=/robot_0
-follower_controller:
+# --params-file follower_controller.yaml. The key /**/follower_controller matches the node in
+# any namespace; a bare follower_controller key would only match /follower_controller.
+/**/follower_controller:
   ros__parameters:
     robot_index: 0
     slot_angle_deg: 0.0

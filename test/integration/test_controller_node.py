@@ -6,6 +6,7 @@ import json
 import shutil
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 
@@ -35,6 +36,17 @@ def test_bad_start_exits_with_one_line_reason(params, reason):
     out = (done.stdout + done.stderr).strip().splitlines()
     assert done.returncode == 2
     assert len(out) == 1 and out[0].startswith("follower_controller: error:") and reason in out[0], out
+
+
+def test_params_file_applies_to_a_namespaced_node(tmp_path):
+    """params/follower_controller.yaml reaches the node in a robot's namespace: a bad value put
+    in a copy of it stops the node with its reason (a key that did not match would be ignored)."""
+    shipped = (Path(__file__).resolve().parents[2] / "params" / "follower_controller.yaml").read_text()
+    assert "controller: ddpg-stream" in shipped
+    params = tmp_path / "follower_controller.yaml"
+    params.write_text(shipped.replace("controller: ddpg-stream", "controller: magic"))
+    done = start_exit("-r", "__ns:=/robot_3", "--params-file", str(params))
+    assert done.returncode == 2 and "controller must be one of" in done.stdout, done.stdout + done.stderr
 
 
 def test_mismatched_model_layout_exits(tmp_path):

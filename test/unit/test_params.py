@@ -11,7 +11,9 @@ PARAMS_DIR = ROOT / "params"
 
 
 def yaml_section(name):
-    return yaml.safe_load((PARAMS_DIR / f"{name}.yaml").read_text())[name]["ros__parameters"]
+    """The node's ros__parameters; the controller's key matches every namespace (/**/name)."""
+    doc = yaml.safe_load((PARAMS_DIR / f"{name}.yaml").read_text())
+    return doc["/**/" + name if name == "follower_controller" else name]["ros__parameters"]
 
 
 def test_yaml_keys_match_dataclasses():
