@@ -9,7 +9,6 @@ from formation_control.policy.onnx_policy import ModelError
 from formation_control.rollout import Recording
 from sim_world.metrics import METRIC_KEYS
 
-PAPER_STREAM = (1.3358, 0.93)  # the paper's stream row: tracking error [m], collision rate [%]
 GIF_STEPS = 1000  # each GIF shows the first 100 s of the figures' world
 
 PAPER_TABLE2 = {  # Qiu et al., Table 2: tracking error [m], collision rate [%]
@@ -17,6 +16,7 @@ PAPER_TABLE2 = {  # Qiu et al., Table 2: tracking error [m], collision rate [%]
     "APF, d_stop (DRL)": (1.9538, 5.56),
     "stream (DRL, the paper's method)": (1.3358, 0.93),
 }
+PAPER_STREAM = PAPER_TABLE2["stream (DRL, the paper's method)"]  # the targets of the stream policy
 
 
 def write_figures(img_dir: Path, recordings: dict[str, Recording], dt_s: float, seed: int) -> dict[str, Path]:

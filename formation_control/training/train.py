@@ -67,7 +67,7 @@ def ddpg_update(cfg: DDPGConfig, batch: tuple[np.ndarray, ...], actor: Actor, cr
 
 def validate(cfg: DDPGConfig, actor: Actor, world: WorldParams) -> dict[str, float]:
     """Mean reward, tracking error and collision rate of the noiseless actor on the validation worlds."""
-    env_params = replace(cfg.env, n_worlds=cfg.val_worlds, episode_steps=cfg.val_steps, start_jitter_m=0.0)
+    env_params = replace(cfg.env, n_worlds=cfg.val_worlds, episode_steps=cfg.val_steps)  # starts at the slots
     env = FormationVecEnv(world, env_params, cfg.seed, validation=True)
     limits = np.array([world.a_max_mps2, world.beta_max_radps2])
     obs = env.reset()
