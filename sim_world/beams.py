@@ -2,9 +2,12 @@
 without importing numba (the controller node's memory)."""
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
+
+from sim_world.params import WorldParams
 
 
 @dataclass(frozen=True)
@@ -16,6 +19,12 @@ class BeamGeometry:
     angle_increment_rad: float
     range_min_m: float
     range_max_m: float
+
+    @classmethod
+    def from_params(cls, params: WorldParams) -> BeamGeometry:
+        """The simulated lidar of ``params`` (its lidar_* fields)."""
+        return cls(params.lidar_n_beams, math.radians(params.lidar_angle_min_deg),
+                   math.radians(params.lidar_angle_increment_deg), params.lidar_range_min_m, params.lidar_range_max_m)
 
     @property
     def angles_rad(self) -> np.ndarray:

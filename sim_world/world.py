@@ -6,12 +6,12 @@ contacts -> navigator goals -> obstacle respawn.
 """
 from __future__ import annotations
 
-import math
 from typing import Sequence
 
 import numpy as np
 
 from sim_world import lidar, scenario
+from sim_world.beams import BeamGeometry
 from sim_world.dynamics import ALPHA, X, Y, apply_limits, clip_inputs, process_noise, unicycle_step
 from sim_world.contact import resolve_contacts
 from sim_world.navigator import NavigatorPlan
@@ -28,10 +28,7 @@ class World:
         self.seeds = [int(s) for s in seeds]
         self.n_worlds = len(self.seeds)
         self.n_followers = params.n_followers
-        self.geom = lidar.BeamGeometry(
-            params.lidar_n_beams, math.radians(params.lidar_angle_min_deg),
-            math.radians(params.lidar_angle_increment_deg), params.lidar_range_min_m, params.lidar_range_max_m,
-        )
+        self.geom = BeamGeometry.from_params(params)
         self.slots_m = scenario.formation_slots(params)  # (F, 2)
         self._noise_std = params.noise_scale * np.sqrt(params.process_noise_cov)  # (5,)
         self.reset()

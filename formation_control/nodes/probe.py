@@ -17,6 +17,7 @@ from visualization_msgs.msg import MarkerArray
 from formation_control.nodes.runner import RELIABLE
 from formation_control.ros_conversions import bearings_to_markers, ranges_to_scan, stamp_ns, state_to_odometry
 from sim_world.beams import BeamGeometry
+from sim_world.params import WorldParams
 
 INPUT_ORDER = ("odom", "relative", "bearings", "scan")  # the scan last: scan -> cmd latency
 
@@ -38,9 +39,9 @@ class ControllerProbe:
         self.sent_s: dict[int, float] = {}  # input stamp [ns] -> perf_counter when its scan was published
         self.sub = n.create_subscription(AccelStamped, f"{ns}/cmd_accel",
                                          lambda m: self.commands.append((time.perf_counter(), m)), RELIABLE)
-        self.geom = BeamGeometry(120, -math.pi, math.radians(3.0), 0.0, 2.0)
+        self.geom = BeamGeometry.from_params(WorldParams())  # the simulator's lidar
         self.frame = f"{ns.strip('/')}/base_link"
-        self.scan_m = np.full(120, np.inf)
+        self.scan_m = np.full(self.geom.n_beams, np.inf)
 
     def wait_matched(self, timeout_s: float = 30.0) -> None:
         t0 = time.monotonic()
