@@ -21,8 +21,12 @@ CONTROLLERS = ("tracking", "apf-controller", "stream-controller")
 METHODS = CONTROLLERS + POLICY_METHODS
 
 
+def is_model_dir(name: str) -> bool:
+    return (Path(name) / CONFIG_FILE).is_file()
+
+
 def is_method(name: str) -> bool:
-    return name in METHODS or (Path(name) / CONFIG_FILE).is_file()
+    return name in METHODS or is_model_dir(name)
 
 
 def controller_factory(name: str, params: WorldParams, model_dir: str | Path | None = None,
@@ -41,7 +45,7 @@ def controller_factory(name: str, params: WorldParams, model_dir: str | Path | N
         from formation_control.controllers.stream import StreamController
 
         return lambda world: StreamController(params, world.slots_m, world.geom.angles_rad, backend=backend)
-    if name.startswith(POLICY_PREFIX) or (Path(name) / CONFIG_FILE).is_file():
+    if name.startswith(POLICY_PREFIX) or is_model_dir(name):
         from formation_control.policy.controller import PolicyController
         from formation_control.policy.observer import Observer
         from formation_control.policy.onnx_policy import OnnxPolicy
