@@ -35,7 +35,8 @@ def run_trial(followers: int, steps: int, seed: int, out: Path, controller: str,
     logs = out / "logs"
     logs.mkdir(exist_ok=True)
     slots = [360.0 * i / followers for i in range(followers)]
-    world = ["-p", f"n_followers:={followers}", "-p", f"slot_angles_deg:={slots}".replace(" ", "")]
+    slot_arg = ["-p", f"slot_angles_deg:={slots}".replace(" ", "")]  # the world's, and every controller's table
+    world = ["-p", f"n_followers:={followers}", *slot_arg]
     procs: dict[str, subprocess.Popen] = {}
 
     def start(name: str, cmd: list[str]) -> None:
@@ -47,7 +48,7 @@ def run_trial(followers: int, steps: int, seed: int, out: Path, controller: str,
         start("navigator", node_cmd("navigator_node", "-p", f"world_seed:={seed}", *world))
         for i in range(followers):
             start(f"robot_{i}", node_cmd("follower_controller_node", "-r", f"__ns:=/robot_{i}", "-p", f"robot_index:={i}",
-                                         "-p", f"slot_angle_deg:={slots[i]}", "-p", f"controller:={controller}",
+                                         *slot_arg, "-p", f"controller:={controller}",
                                          "-p", "use_sim_time:=true"))
         start("sim_world", node_cmd("sim_world_node", "-p", f"world_seed:={seed}", "-p", f"steps:={steps}",
                                     "-p", "min_scan_subscribers:=2", "-p", "wait_for_recorder:=true",

@@ -36,15 +36,17 @@ def controller_factory(name: str, params: WorldParams, model_dir: str | Path | N
     if name == "tracking":
         from formation_control.controllers.tracking import TrackingController
 
-        return lambda world: TrackingController(params, world.slots_m)
+        return lambda world: TrackingController(params, world.slots_m, formation_slots_m=world.formation_slots_m)
     if name == "apf-controller":
         from formation_control.controllers.apf import ApfController
 
-        return lambda world: ApfController(params, world.slots_m, world.geom.angles_rad)
+        return lambda world: ApfController(params, world.slots_m, world.geom.angles_rad,
+                                            formation_slots_m=world.formation_slots_m)
     if name == "stream-controller":
         from formation_control.controllers.stream import StreamController
 
-        return lambda world: StreamController(params, world.slots_m, world.geom.angles_rad, backend=backend)
+        return lambda world: StreamController(params, world.slots_m, world.geom.angles_rad, backend=backend,
+                                              formation_slots_m=world.formation_slots_m)
     if name.startswith(POLICY_PREFIX) or is_model_dir(name):
         from formation_control.policy.controller import PolicyController
         from formation_control.policy.observer import Observer
@@ -52,6 +54,6 @@ def controller_factory(name: str, params: WorldParams, model_dir: str | Path | N
 
         path = model_dir or (shipped_model_dir(name) if name.startswith(POLICY_PREFIX) else name)
         policy = OnnxPolicy(path, params.a_max_mps2, params.beta_max_radps2)
-        return lambda world: PolicyController(Observer(params, world.slots_m, world.geom.angles_rad, backend=backend),
-                                              policy)
+        return lambda world: PolicyController(Observer(params, world.slots_m, world.geom.angles_rad, backend=backend,
+                                                       formation_slots_m=world.formation_slots_m), policy)
     raise ValueError(f"unknown method '{name}' (choose from {', '.join(METHODS)}, or a model directory)")

@@ -39,7 +39,9 @@ class NavigatorNodeParams:
 @dataclass(frozen=True)
 class ControllerNodeParams:
     robot_index: int = spec(0, "This follower's index i (slot and identity in the relative measurements)", 0, 1000)
-    slot_angle_deg: float = spec(0.0, "Slot angle theta_i in the world frame [deg]", -360.0, 360.0)
+    slot_angles_deg: tuple = spec(
+        (0.0, 90.0, 180.0, 270.0), "Slot angle theta_j of every follower by robot index, world frame [deg]: this "
+        "robot's is entry robot_index; the others estimate e from neighbours while the navigator is out of range")
     formation_radius_m: float = spec(2.1, "Slot distance from the navigator [m]", 0.0, 100.0)
     controller: str = spec("ddpg-stream", "A shipped policy (ddpg-stream, ddpg-apf-risk, ddpg-apf-stop, ddpg-exponential), "
                                           "'stream-controller', 'apf-controller' or 'tracking'")
@@ -62,5 +64,8 @@ class ControllerNodeParams:
 
         if self.avoidance_backend not in ("numpy", "numba"):
             raise ValueError(f"avoidance_backend must be 'numpy' or 'numba', got '{self.avoidance_backend}'")
+        if self.robot_index >= len(self.slot_angles_deg):
+            raise ValueError(f"robot_index {self.robot_index} has no entry in slot_angles_deg "
+                             f"({len(self.slot_angles_deg)} slots)")
         if self.controller not in METHODS:
             raise ValueError(f"controller must be one of {', '.join(METHODS)}, got '{self.controller}'")

@@ -28,7 +28,7 @@ def nodes(context):
         out.append(Node(package="formation_control", executable="follower_controller", namespace=f"robot_{i}",
                         name="follower_controller",
                         parameters=[os.path.join(params, "follower_controller.yaml"),
-                                    {"robot_index": i, "slot_angle_deg": slots[i], "controller": controller,
+                                    {"robot_index": i, "slot_angles_deg": slots, "controller": controller,
                                      "use_sim_time": True}]))
     return out
 

@@ -5,7 +5,7 @@
 /**/follower_controller:
   ros__parameters:
     robot_index: 0
-    slot_angle_deg: 0.0
+    slot_angles_deg: [0.0, 90.0, 180.0, 270.0]
     formation_radius_m: 2.1
     controller: ddpg-stream
     model_dir: ""

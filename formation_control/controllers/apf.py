@@ -24,10 +24,11 @@ class ApfParams:
 
 class ApfController:
     def __init__(self, world: WorldParams, slots_m: np.ndarray, angles_rad: np.ndarray,
-                 gains: ApfParams | None = None, tracking: TrackingParams | None = None) -> None:
+                 gains: ApfParams | None = None, tracking: TrackingParams | None = None,
+                 formation_slots_m: np.ndarray | None = None) -> None:
         self.world = world
         self.gains = gains or ApfParams()
-        self.tracking = TrackingController(world, slots_m, tracking)
+        self.tracking = TrackingController(world, slots_m, tracking, formation_slots_m)
         self.angles_rad = np.asarray(angles_rad, dtype=float)
 
     def reset(self) -> None:

@@ -1,11 +1,19 @@
-"""``stream-controller``: slot tracking, and while a side avoids, follow the stream of its
-virtual cylinder toward c_desired (no training needed; the floor every learned policy must beat).
+"""``stream-controller``: slot tracking, and while a side avoids, follow a streamline round its
+virtual cylinder (no training needed; the floor every learned policy must beat).
 
-Heading law: the desired heading offset is the direction of the flow (u, v) = (dpsi/dy,
--dpsi/dx) at the robot (flow along its heading), plus ``k_stream * (c_desired - c)`` (psi grows
-to the robot's left); with both sides avoiding, the side with the nearer shortest ray wins.
-Speed law: the tracking speed, capped so the robot can brake before ``stop_margin`` from the
-nearest return within ``brake_cone`` of its heading: v <= sqrt(2 a_max (rho - stop_margin)).
+The stream here flows along the *tracking direction* (the heading ``tracking`` asks for), not
+along the robot's heading as in the paper's observation: far from the cylinder its streamlines
+are the way to the slot, near it they bend round it, so the robot keeps closing on its slot
+while it avoids (potential-flow navigation). Heading = tracking direction + flow direction at
+the robot + ``k_stream * (c_desired - psi)``, where c_desired is the robot's own stream value
+psi moved out to c_bound on the side it is already on (the bound check of Algorithm 1, in this
+frame and every step); the push stops once the cylinder is behind. With both sides avoiding,
+the side with the nearer shortest ray wins. Speed: the tracking speed, capped so the robot can
+brake before ``stop_margin`` from the nearest return within ``brake_cone`` of the commanded
+heading or ``travel_cone`` of the current one, v <= sqrt(2 a_max (rho - stop_margin)), and full
+braking above the cap. Near the front of a cylinder the flow is weak and can point into it:
+when the cap on that heading falls below ``min_avoid_speed``, the robot turns to the surface
+tangent on its passing side instead (and turns on the spot when stopped).
 """
 from __future__ import annotations
 
@@ -14,8 +22,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from formation_control.avoidance.params import AvoidanceParams
-from formation_control.avoidance.stream import StreamAvoidance
-from formation_control.controllers.tracking import TrackingController, TrackingParams, velocity_to_inputs
+from formation_control.avoidance.stream import StreamAvoidance, bound_value, stream_value
+from formation_control.controllers.tracking import (TrackingController, TrackingParams, steer_to_inputs,
+                                                     velocity_to_inputs)
 from sim_world.dynamics import wrap_angle
 from sim_world.params import WorldParams, spec
 from sim_world.sensing import Measurements
@@ -23,11 +32,16 @@ from sim_world.sensing import Measurements
 
 @dataclass(frozen=True)
 class StreamControllerParams:
-    k_stream: float = spec(0.5, "Heading offset per unit of stream-value error (c_desired - c) [rad/(m^2/s)]", 0.0, 100.0)
-    max_offset_rad: float = spec(1.2, "Largest heading offset while avoiding [rad]", 0.0, 3.2)
+    risk_distance_m: float = spec(
+        1.0, "The controller's d_risk and detection range [m] (the policies' observation keeps the paper's 0.7 m)",
+        0.0, 10.0)
+    k_stream: float = spec(1.0, "Heading offset per unit of stream value short of c_bound [rad/(m^2/s)]", 0.0, 100.0)
+    max_offset_rad: float = spec(1.5, "Largest heading offset from the tracking direction while avoiding [rad]", 0.0, 3.2)
     stop_margin_m: float = spec(0.2, "Braking target: distance kept from the nearest return ahead [m]", 0.0, 10.0)
     min_avoid_speed_mps: float = spec(0.05, "Speed kept while avoiding, so the robot can get round [m/s]", 0.0, 10.0)
-    brake_cone_deg: float = spec(30.0, "Returns within +/- this angle of the heading cap the speed [deg]", 0.0, 180.0)
+    brake_cone_deg: float = spec(20.0, "Returns within +/- this angle of the commanded heading cap the speed [deg]",
+                                 0.0, 180.0)
+    travel_cone_deg: float = spec(15.0, "And so do returns within +/- this angle of the current heading [deg]", 0.0, 180.0)
 
 
 def flow_direction(centre_m: np.ndarray, radius_m: np.ndarray) -> np.ndarray:
@@ -40,15 +54,37 @@ def flow_direction(centre_m: np.ndarray, radius_m: np.ndarray) -> np.ndarray:
     return np.arctan2(v, u)
 
 
+def goal_frame_offset(centre_m: np.ndarray, radius_m: np.ndarray, goal_rad: np.ndarray, d_stop_m: float,
+                      flow_speed: float, k_stream: float) -> tuple[np.ndarray, np.ndarray]:
+    """Heading offset from the goal direction per side: flow direction plus the push out to c_bound.
+
+    ``centre_m`` (..., 2, 2) cylinder centres in the robot frame, ``radius_m`` (..., 2), and
+    ``goal_rad`` (..., 1) the goal direction in the robot frame. Returns the offsets (..., 2)
+    and the passing side per cylinder (..., 2): +1 passes it on its left (cylinder on the right).
+    """
+    c, s = np.cos(goal_rad), np.sin(goal_rad)
+    x = c * centre_m[..., 0] + s * centre_m[..., 1]  # centre in the goal frame (turned by -goal)
+    y = -s * centre_m[..., 0] + c * centre_m[..., 1]
+    psi = stream_value(-x, -y, radius_m, flow_speed)
+    side = np.where(psi >= 0.0, 1.0, -1.0)  # pass on the side the robot is on: +1 = cylinder on its right
+    c_desired = side * np.maximum(np.abs(psi), np.abs(bound_value(radius_m, d_stop_m, flow_speed)))
+    push = np.where(x > -radius_m, k_stream * (c_desired - psi), 0.0)  # until the cylinder is behind
+    return flow_direction(np.stack([x, y], axis=-1), radius_m) + push, side
+
+
 class StreamController:
     def __init__(self, world: WorldParams, slots_m: np.ndarray, angles_rad: np.ndarray,
                  avoidance: AvoidanceParams | None = None, gains: StreamControllerParams | None = None,
-                 tracking: TrackingParams | None = None, backend: str = "numba") -> None:
+                 tracking: TrackingParams | None = None, backend: str = "numba",
+                 formation_slots_m: np.ndarray | None = None) -> None:
+        """``avoidance`` defaults to the paper's parameters with d_risk and the detection range
+        both ``gains.risk_distance_m``."""
         self.world = world
         self.gains = gains or StreamControllerParams()
-        self.tracking = TrackingController(world, slots_m, tracking)
-        self.avoidance = StreamAvoidance(avoidance or AvoidanceParams(), angles_rad, backend)
-        self._ahead = np.abs(np.asarray(angles_rad)) <= np.radians(self.gains.brake_cone_deg)  # (B,)
+        self.tracking = TrackingController(world, slots_m, tracking, formation_slots_m)
+        r = self.gains.risk_distance_m
+        self.avoidance = StreamAvoidance(avoidance or AvoidanceParams(d_risk_m=r, detect_range_m=r), angles_rad, backend)
+        self.angles_rad = np.asarray(angles_rad, dtype=float)  # (B,)
         self.cylinders = None  # the last step's (Cylinders, avoid flags (W, F, 2)), for display
 
     def reset(self) -> None:
@@ -56,21 +92,37 @@ class StreamController:
         self.avoidance.reset()
 
     def act(self, m: Measurements) -> np.ndarray:
-        g, w = self.gains, self.world
-        desired, _ = self.tracking.desired_velocity(m)
-        _, cyl, c = self.avoidance.update(m.scan_m)
+        g, w, ap = self.gains, self.world, self.avoidance.p
+        desired, _ = self.tracking.desired_velocity(m)  # (W, F, 2)
+        _, cyl, _ = self.avoidance.update(m.scan_m)
         avoid = self.avoidance.avoid  # (W, F, 2)
         self.cylinders = (cyl, avoid)
-        offset = flow_direction(cyl.centre_m, cyl.radius_m) + g.k_stream * (self.avoidance.c_desired - c)
-        offset = np.clip(offset, -g.max_offset_rad, g.max_offset_rad)
-        pm = np.where(avoid, cyl.shortest_m, np.inf)
-        side = np.argmin(pm, axis=-1)[..., None]
-        any_avoid = avoid.any(axis=-1)
-        chosen = np.take_along_axis(offset, side, axis=-1)[..., 0]
-        nearest = np.min(m.scan_m[..., self._ahead], axis=-1)
         speed = np.hypot(desired[..., 0], desired[..., 1])
-        cap = np.sqrt(2.0 * w.a_max_mps2 * np.maximum(nearest - g.stop_margin_m, 0.0))
-        speed_avoid = np.clip(np.minimum(speed, cap), np.minimum(g.min_avoid_speed_mps, cap), None)
-        heading = wrap_angle(m.heading_rad + chosen)
-        avoid_vel = speed_avoid[..., None] * np.stack([np.cos(heading), np.sin(heading)], axis=-1)
-        return velocity_to_inputs(np.where(any_avoid[..., None], avoid_vel, desired), m, w, self.tracking.gains)
+        goal = np.where(speed > 1e-6, np.arctan2(desired[..., 1], desired[..., 0]), m.heading_rad)  # (W, F) world
+        goal_rel = wrap_angle(goal - m.heading_rad)[..., None]  # (W, F, 1) in the robot frame
+        side = np.argmin(np.where(avoid, cyl.shortest_m, np.inf), axis=-1)[..., None]  # (W, F, 1)
+        offset, pass_side = goal_frame_offset(cyl.centre_m, cyl.radius_m, goal_rel, ap.d_stop_m, ap.flow_speed,
+                                              g.k_stream)
+        offset = np.take_along_axis(np.clip(offset, -g.max_offset_rad, g.max_offset_rad), side, axis=-1)[..., 0]
+        flow_heading = wrap_angle(goal_rel[..., 0] + offset)  # (W, F) robot frame
+        centre = np.take_along_axis(cyl.centre_m, side[..., None], axis=-2)[..., 0, :]  # (W, F, 2)
+        tangent = wrap_angle(np.arctan2(centre[..., 1], centre[..., 0])
+                             + np.take_along_axis(pass_side, side, axis=-1)[..., 0] * np.pi / 2)
+        flow_cap = self._speed_cap(m.scan_m, flow_heading)
+        blocked = flow_cap < g.min_avoid_speed_mps  # the flow's way is shut: go round along the surface
+        heading = np.where(blocked, tangent, flow_heading)
+        cap = np.where(blocked, self._speed_cap(m.scan_m, tangent), flow_cap)
+        avoiding = steer_to_inputs(np.clip(np.minimum(speed, cap), np.minimum(g.min_avoid_speed_mps, cap), None),
+                                   heading, m, w, self.tracking.gains)
+        avoiding[..., 0] = np.where(m.speed_mps > cap, -w.a_max_mps2, avoiding[..., 0])  # over the cap: full brake
+        return np.where(avoid.any(axis=-1)[..., None], avoiding, velocity_to_inputs(desired, m, w, self.tracking.gains))
+
+    def _speed_cap(self, scan_m: np.ndarray, heading_rel: np.ndarray) -> np.ndarray:
+        """Largest speed that can still stop ``stop_margin`` short of the nearest return within
+        ``brake_cone`` of a heading (robot frame, (W, F)) or ``travel_cone`` of the way the robot
+        moves now: sqrt(2 a_max (rho - stop_margin)). (W, F)"""
+        g = self.gains
+        cone = np.abs(wrap_angle(self.angles_rad - heading_rel[..., None])) <= np.radians(g.brake_cone_deg)
+        cone |= np.abs(self.angles_rad) <= np.radians(g.travel_cone_deg)
+        nearest = np.min(np.where(cone, scan_m, np.inf), axis=-1)
+        return np.sqrt(2.0 * self.world.a_max_mps2 * np.maximum(nearest - g.stop_margin_m, 0.0))

@@ -5,6 +5,8 @@ A velocity-vector law: the desired world velocity is the estimated navigator vel
 acceleration and angular acceleration. The navigator velocity is estimated locally, from the
 change of e and the follower's own odometry (a follower never learns p_0 itself), and
 low-pass filtered because the process noise moves the follower ~0.1 m per step.
+While the navigator is out of the connection zone, e comes from the neighbours in range
+(``neighbour_error``), and only with none of them heard is it dead-reckoned.
 """
 from __future__ import annotations
 
@@ -21,7 +23,7 @@ from sim_world.sensing import Measurements
 class TrackingParams:
     """Gains of the slot-tracking law."""
 
-    k_pos: float = spec(0.25, "Position gain: desired velocity per metre of tracking error [1/s]", 0.0, 100.0)
+    k_pos: float = spec(0.15, "Position gain: desired velocity per metre of tracking error [1/s]", 0.0, 100.0)
     k_speed: float = spec(1.0, "Speed loop gain: a = k (v_desired - v) [1/s]", 0.0, 100.0)
     k_heading: float = spec(1.0, "Heading gain: omega_desired = k * heading error [1/s]", 0.0, 100.0)
     k_yaw_rate: float = spec(2.0, "Yaw-rate loop gain: beta = k (omega_desired - omega) [1/s]", 0.0, 100.0)
@@ -34,14 +36,40 @@ def velocity_to_inputs(
     desired_mps: np.ndarray, m: Measurements, world: WorldParams, gains: TrackingParams,
 ) -> np.ndarray:
     """Inputs [a, beta] (W, F, 2) that steer a unicycle onto a desired world velocity (W, F, 2)."""
-    speed = np.minimum(np.hypot(desired_mps[..., 0], desired_mps[..., 1]), world.v_max_mps)
+    speed = np.hypot(desired_mps[..., 0], desired_mps[..., 1])
     # a (near) zero desired velocity has no direction: hold the heading instead of atan2(0, 0)
     err = np.where(speed > 1e-6, wrap_angle(np.arctan2(desired_mps[..., 1], desired_mps[..., 0]) - m.heading_rad), 0.0)
-    speed = speed * np.maximum(np.cos(err), 0.0)  # turn on the spot first when facing away
+    return steer_to_inputs(speed, err, m, world, gains)
+
+
+def steer_to_inputs(
+    speed_mps: np.ndarray, heading_error_rad: np.ndarray, m: Measurements, world: WorldParams, gains: TrackingParams,
+) -> np.ndarray:
+    """Inputs [a, beta] (W, F, 2) for a desired speed and heading error (W, F) each; the heading
+    is steered even at zero speed (a robot stopped before an obstacle still turns away)."""
+    err = heading_error_rad
+    speed = np.minimum(speed_mps, world.v_max_mps) * np.maximum(np.cos(err), 0.0)  # turn on the spot when facing away
     omega_d = np.clip(gains.k_heading * err, -world.omega_max_radps, world.omega_max_radps)
     accel = gains.k_speed * (speed - m.speed_mps)
     beta = gains.k_yaw_rate * (omega_d - m.yaw_rate_radps)
     return np.stack([accel, beta], axis=-1)
+
+
+def neighbour_error(m: Measurements, slots_m: np.ndarray, formation_slots_m: np.ndarray) -> np.ndarray:
+    """e_i from the heard followers j, taking each on its slot: p_i - p_0 - eta_i ~ eta_j - eta_i - r_ij,
+    with r_ij = p_j - p_i from range and bearing (follower frame, turned by the own heading),
+    averaged over the heard j. ``slots_m`` (F, 2) the own slots, ``formation_slots_m`` (K, 2)
+    every follower's slot by agent id (agent j + 1 has row j): each follower knows the formation.
+    (W, F, 2); nan where none is heard."""
+    k = min(m.range_m.shape[-1] - 1, len(formation_slots_m))
+    world_bearing = m.bearing_rad[..., 1:k + 1] + m.heading_rad[..., None]  # (W, F, k) bearing to agent j
+    r = m.range_m[..., 1:k + 1]
+    r_ij = np.stack([r * np.cos(world_bearing), r * np.sin(world_bearing)], axis=-1)  # (W, F, k, 2)
+    each = formation_slots_m[None, None, :k] - slots_m[None, :, None, :] - r_ij  # (W, F, k, 2)
+    heard = m.in_range[..., 1:k + 1]  # (W, F, k)
+    n = heard.sum(axis=-1)[..., None]  # (W, F, 1)
+    total = np.where(heard[..., None], each, 0.0).sum(axis=-2)
+    return np.where(n > 0, total / np.maximum(n, 1), np.nan)
 
 
 class NavigatorVelocityEstimator:
@@ -70,10 +98,16 @@ class NavigatorVelocityEstimator:
 
 
 class TrackingController:
-    """Slot tracking without avoidance; dead-reckons e while the navigator is not heard."""
+    """Slot tracking without avoidance; e from the neighbours, or dead-reckoned, while the
+    navigator is not heard."""
 
-    def __init__(self, world: WorldParams, slots_m: np.ndarray, gains: TrackingParams | None = None) -> None:
-        self.world, self.slots_m = world, slots_m  # slots (F, 2)
+    def __init__(self, world: WorldParams, slots_m: np.ndarray, gains: TrackingParams | None = None,
+                 formation_slots_m: np.ndarray | None = None) -> None:
+        """``slots_m`` (F, 2) the slots of the followers controlled here; ``formation_slots_m``
+        (K, 2) every follower's slot by agent id, for ``neighbour_error`` (default: ``slots_m``,
+        a batch that holds the whole formation)."""
+        self.world, self.slots_m = world, slots_m
+        self.formation_slots_m = slots_m if formation_slots_m is None else np.asarray(formation_slots_m, dtype=float)
         self.gains = gains or TrackingParams()
         self.nav_velocity = NavigatorVelocityEstimator(world.dt_s, self.gains.nav_velocity_filter)
 
@@ -82,23 +116,27 @@ class TrackingController:
         self._e_est: np.ndarray | None = None
 
     def estimate_error(self, m: Measurements) -> np.ndarray:
-        """Measured e where the navigator is heard, else dead reckoning from the last estimate:
-        e += dt (own velocity - estimated navigator velocity). (W, F, 2)"""
+        """Measured e where the navigator is heard; else the neighbours' estimate
+        (``neighbour_error``); else dead reckoning from the last estimate:
+        e += dt (own velocity - estimated navigator velocity). (W, F, 2)
+
+        Only the navigator's own measurement feeds the navigator velocity estimate: the
+        neighbours' estimate is off by their own tracking errors, ~1 m."""
         e = m.relative_to_navigator() - self.slots_m
         v0 = self.nav_velocity.update(e, m)
         if self._e_est is None:
-            self._e_est = np.nan_to_num(e)
+            self._e_est = np.zeros_like(e)  # followers start on their slots
         else:
             own = m.speed_mps[..., None] * np.stack([np.cos(m.heading_rad), np.sin(m.heading_rad)], axis=-1)
             self._e_est = self._e_est + self.world.dt_s * (own - v0)
-        self._e_est = np.where(np.isfinite(e), e, self._e_est)
+        fallback = np.where(np.isfinite(e), e, neighbour_error(m, self.slots_m, self.formation_slots_m))
+        self._e_est = np.where(np.isfinite(fallback), fallback, self._e_est)
         return self._e_est
 
     def desired_velocity(self, m: Measurements) -> tuple[np.ndarray, np.ndarray]:
         """Desired world velocity (W, F, 2) and the measured tracking error e (W, F, 2).
 
-        The error is split along and across the navigator's estimated direction of travel:
-        While the navigator is not heard, e is dead-reckoned (``estimate_error``). The error is
+        While the navigator is not heard, e is estimated (``estimate_error``). The error is
         split along and across the navigator's estimated direction of travel: the along-track
         part changes the speed (never below 0: a unicycle that overshoots
         waits instead of turning round, which takes 15 s at 0.2 rad/s), the cross-track part

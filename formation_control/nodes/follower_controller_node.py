@@ -41,10 +41,11 @@ INPUTS = ("scan", "odom", "relative", "bearings")
 
 
 class _OneRobotWorld:
-    """What the controller factories read from a world: slots and beam angles."""
+    """What the controller factories read from a world: this robot's slot (1, 2), every
+    follower's slot by robot index (K, 2), and the beam angles."""
 
-    def __init__(self, slots_m: np.ndarray, geom: BeamGeometry) -> None:
-        self.slots_m, self.geom = slots_m, geom
+    def __init__(self, slots_m: np.ndarray, formation_slots_m: np.ndarray, geom: BeamGeometry) -> None:
+        self.slots_m, self.formation_slots_m, self.geom = slots_m, formation_slots_m, geom
 
 
 class FollowerControllerNode(Node):
@@ -52,19 +53,20 @@ class FollowerControllerNode(Node):
         super().__init__("follower_controller")
         p = self.p = declare(self, ControllerNodeParams)
         self.world_params = WorldParams(
-            dt_s=p.dt_s, n_followers=1, formation_radius_m=p.formation_radius_m, slot_angles_deg=(p.slot_angle_deg,),
+            dt_s=p.dt_s, n_followers=1, formation_radius_m=p.formation_radius_m,
+            slot_angles_deg=(p.slot_angles_deg[p.robot_index],),
             v_max_mps=p.v_max_mps, omega_max_radps=p.omega_max_radps, a_max_mps2=p.a_max_mps2,
             beta_max_radps2=p.beta_max_radps2, connection_zone_m=p.connection_zone_m, lidar_n_beams=p.lidar_n_beams,
             lidar_angle_min_deg=p.lidar_angle_min_deg, lidar_angle_increment_deg=p.lidar_angle_increment_deg,
             lidar_range_max_m=p.lidar_range_max_m)
         self.geom = BeamGeometry(p.lidar_n_beams, math.radians(p.lidar_angle_min_deg),
                                  math.radians(p.lidar_angle_increment_deg), 0.0, p.lidar_range_max_m)
-        slot = p.formation_radius_m * np.array([[math.cos(math.radians(p.slot_angle_deg)),
-                                                 math.sin(math.radians(p.slot_angle_deg))]])
+        angles = np.radians(np.asarray(p.slot_angles_deg, dtype=float))
+        formation = p.formation_radius_m * np.stack([np.cos(angles), np.sin(angles)], axis=-1)  # (K, 2)
         # numpy avoidance by default: the node then never loads numba (memory); a ModelError exits
         factory = controller_factory(p.controller, self.world_params, model_dir=p.model_dir or None,
                                      backend=p.avoidance_backend)
-        self.controller = factory(_OneRobotWorld(slot, self.geom))
+        self.controller = factory(_OneRobotWorld(formation[p.robot_index:p.robot_index + 1], formation, self.geom))
         self.controller.reset()
         self.latest: dict[str, tuple[int, object]] = {}
         self.last_ns = -1
@@ -81,7 +83,7 @@ class FollowerControllerNode(Node):
                                  RELIABLE)
         self.create_timer(0.1, self.watchdog)
         model = f" ({p.model_dir})" if p.model_dir else ""
-        self.get_logger().info(f"robot {p.robot_index}: {p.controller}{model}, slot {p.slot_angle_deg} deg")
+        self.get_logger().info(f"robot {p.robot_index}: {p.controller}{model}, slot {p.slot_angles_deg[p.robot_index]} deg")
 
     def on_input(self, name: str, t_ns: int, msg) -> None:
         self.latest[name] = (t_ns, msg)

@@ -37,10 +37,11 @@ class Observation:
 class Observer:
     def __init__(self, world: WorldParams, slots_m: np.ndarray, angles_rad: np.ndarray,
                  avoidance: AvoidanceParams | None = None, tracking: TrackingParams | None = None,
-                 n_neighbours: int = N_NEIGHBOURS, backend: str = "numba") -> None:
+                 n_neighbours: int = N_NEIGHBOURS, backend: str = "numba",
+                 formation_slots_m: np.ndarray | None = None) -> None:
         self.world = world
         self.avoidance_params = avoidance or AvoidanceParams()
-        self.tracking = TrackingController(world, slots_m, tracking)
+        self.tracking = TrackingController(world, slots_m, tracking, formation_slots_m)
         self.avoidance = StreamAvoidance(self.avoidance_params, angles_rad, backend)
         self.n_neighbours = n_neighbours
 

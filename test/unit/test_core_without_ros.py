@@ -41,7 +41,7 @@ def test_one_robot_controller_never_loads_numba():
         "from sim_world.params import WorldParams\n"
         "from sim_world.sensing import Measurements\n"
         "p = WorldParams(n_followers=1, slot_angles_deg=())\n"
-        "class W:\n    slots_m = np.array([[2.1, 0.0]])\n    geom = BeamGeometry(120, -np.pi, np.radians(3.0), 0.0, 2.0)\n"
+        "class W:\n    slots_m = formation_slots_m = np.array([[2.1, 0.0]])\n    geom = BeamGeometry(120, -np.pi, np.radians(3.0), 0.0, 2.0)\n"
         "for name in ('ddpg-stream', 'stream-controller'):\n"
         "    c = controller_factory(name, p, backend='numpy')(W())\n    c.reset()\n"
         "    scan = np.full((1, 1, 120), np.inf); scan[0, 0, 55:65] = 0.5\n"

@@ -60,7 +60,7 @@ def test_launch_starts_one_controller_per_follower_with_the_params_files(launch_
         assert Path(params_file) == ROOT / "params" / "follower_controller.yaml"
         assert "/**/follower_controller" in yaml.safe_load(Path(params_file).read_text())
         assert overrides["robot_index"] == i and overrides["controller"] == "stream-controller"
-        assert overrides["slot_angle_deg"] == pytest.approx(120.0 * i)
+        assert overrides["slot_angles_deg"] == pytest.approx([0.0, 120.0, 240.0])
     for node in nodes[:2]:
         params_file, overrides = node.kwargs["parameters"]
         assert node.kwargs["name"] in yaml.safe_load(Path(params_file).read_text())

@@ -54,6 +54,12 @@ def test_slot_count_must_match_followers():
     assert len(WorldParams(n_followers=3, slot_angles_deg=()).slot_angles_rad) == 3
 
 
+def test_controller_needs_a_slot_for_its_robot_index():
+    with pytest.raises(ValueError, match="robot_index 4 has no entry in slot_angles_deg"):
+        ControllerNodeParams(robot_index=4)
+    assert ControllerNodeParams(robot_index=2, slot_angles_deg=(0.0, 120.0, 240.0)).slot_angles_deg[2] == 240.0
+
+
 def test_docs_list_every_parameter():
     """docs/INTERFACES.md and docs/TRAINING.md carry the tables docs/make_parameter_tables.py generates today."""
     import importlib.util
