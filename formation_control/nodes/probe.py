@@ -71,11 +71,13 @@ class ControllerProbe:
         start = len(self.commands)
         t_end = time.monotonic() + seconds
         next_pub = 0.0
-        while time.monotonic() < t_end:
-            if time.monotonic() >= next_pub:
+        while (now := time.monotonic()) < t_end:
+            if now >= next_pub:
                 self.publish(skip)
-                next_pub = time.monotonic() + 1.0 / rate_hz
-            rclpy.spin_once(self.node, timeout_sec=0.001)
+                next_pub = now + 1.0 / rate_hz
+            # block until a command arrives or the next publish is due: a polling loop would take
+            # a core from the controller on a 2-core machine and inflate the latency it measures
+            rclpy.spin_once(self.node, timeout_sec=max(min(next_pub, t_end) - time.monotonic(), 0.0))
         return [m for _, m in self.commands[start:]]
 
     def latencies_s(self) -> np.ndarray:
