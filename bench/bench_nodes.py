@@ -122,15 +122,18 @@ def main() -> None:
     os.environ.setdefault("ROS_DOMAIN_ID", str(150 + os.getpid() % 50))
     os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
     print(f"{datetime.now():%Y-%m-%d %H:%M}, {os.cpu_count()} cores, controller {args.controller}")
-    compute = compute_times_s(args.controller, 2000, "numpy")
-    print(f"controller compute per step      {pct(compute)}   (avoidance_backend numpy, the default)")
+    compute = compute_times_s(args.controller, 2000, "python")
+    print(f"controller compute per step      {pct(compute)}   (avoidance_backend python, the default)")
+    compute_numpy = compute_times_s(args.controller, 2000, "numpy")
+    print(f"                                 {pct(compute_numpy)}   (avoidance_backend numpy)")
     compute_numba = compute_times_s(args.controller, 2000, "numba")
     print(f"                                 {pct(compute_numba)}   (avoidance_backend numba)")
-    compute_cold = compute_times_s(args.controller, 300, "numpy", gap_s=0.05)
-    print(f"  with 50 ms between steps       {pct(compute_cold)}   (numpy; as in a 20 Hz node: cold caches)")
+    compute_cold = compute_times_s(args.controller, 300, "python", gap_s=0.05)
+    print(f"  with 50 ms between steps       {pct(compute_cold)}   (python; as in a 20 Hz node: cold caches)")
     lat = latency_s(args.controller, 15.0)
     print(f"scan -> cmd through DDS          {pct(lat)}")
     figures = {"compute_p50_ms": 1e3 * np.percentile(compute, 50), "compute_p99_ms": 1e3 * np.percentile(compute, 99),
+               "compute_numpy_p99_ms": 1e3 * np.percentile(compute_numpy, 99),
                "compute_numba_p99_ms": 1e3 * np.percentile(compute_numba, 99),
                "compute_cold_p50_ms": 1e3 * np.percentile(compute_cold, 50),
                "compute_cold_p99_ms": 1e3 * np.percentile(compute_cold, 99),

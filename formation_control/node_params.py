@@ -46,7 +46,8 @@ class ControllerNodeParams:
     controller: str = spec("ddpg-stream", "A shipped policy (ddpg-stream, ddpg-apf-risk, ddpg-apf-stop, ddpg-exponential), "
                                           "'stream-controller', 'apf-controller' or 'tracking'")
     model_dir: str = spec("", "Model directory (policy.json + actor.onnx) for a ddpg-* controller; '' = the shipped model")
-    avoidance_backend: str = spec("numpy", "Stream avoidance: 'numpy' (~100 MB RSS) or 'numba' (faster, loads numba: ~230 MB)")
+    avoidance_backend: str = spec("python", "Stream avoidance: 'python' (fastest for one robot, ~100 MB RSS), 'numpy' "
+                                            "(the reference) or 'numba' (loads numba: ~230 MB)")
     data_timeout_s: float = spec(0.5, "Publish a zero command while scan, odom or broadcast is older than this [s]", 0.01, 60.0)
     dt_s: float = spec(0.1, "Control period used to integrate accelerations into cmd_vel [s]", 1e-3, 1.0)
     v_max_mps: float = spec(0.5, "Robot maximum speed [m/s]", 0.0, 10.0)
@@ -60,10 +61,11 @@ class ControllerNodeParams:
     lidar_range_max_m: float = spec(2.0, "Resampled scans ignore returns beyond this [m]", 0.01, 100.0)
 
     def __post_init__(self) -> None:
+        from formation_control.avoidance.stream import BACKENDS
         from formation_control.methods import METHODS
 
-        if self.avoidance_backend not in ("numpy", "numba"):
-            raise ValueError(f"avoidance_backend must be 'numpy' or 'numba', got '{self.avoidance_backend}'")
+        if self.avoidance_backend not in BACKENDS:
+            raise ValueError(f"avoidance_backend must be one of {', '.join(BACKENDS)}, got '{self.avoidance_backend}'")
         if self.robot_index >= len(self.slot_angles_deg):
             raise ValueError(f"robot_index {self.robot_index} has no entry in slot_angles_deg "
                              f"({len(self.slot_angles_deg)} slots)")

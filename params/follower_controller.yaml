@@ -9,7 +9,7 @@
     formation_radius_m: 2.1
     controller: ddpg-stream
     model_dir: ""
-    avoidance_backend: numpy
+    avoidance_backend: python
     data_timeout_s: 0.5
     dt_s: 0.1
     v_max_mps: 0.5

@@ -7,8 +7,10 @@ import numpy as np
 
 from formation_control.avoidance.cylinder import Cylinders, virtual_cylinders
 from formation_control.avoidance.intervals import Intervals, find_intervals
+from formation_control.avoidance.kernel import LoopCylinders
 from formation_control.avoidance.params import AvoidanceParams
 
+BACKENDS = ("numba", "python", "numpy")
 SIDE_SIGN = np.array([-1.0, 1.0])  # the robot passes an LHS cylinder on its right (psi < 0), RHS on its left
 
 
@@ -45,18 +47,21 @@ class StreamAvoidance:
     """
 
     def __init__(self, params: AvoidanceParams, angles_rad: np.ndarray, backend: str = "numba") -> None:
-        """``backend``: 'numba' (the batched fast path) or 'numpy' (the reference it is tested
-        against; enough for one robot, and a controller then never imports numba)."""
+        """``backend``: 'numba' (the batched fast path), 'python' (the same loops in the
+        interpreter: fastest for one robot, and a controller then never imports numba) or 'numpy'
+        (the reference both are tested against)."""
         self.p = params
         self.angles_rad = np.asarray(angles_rad, dtype=float)
         if backend == "numba":
             from formation_control.avoidance.fast import FastCylinders
 
             self._cylinders = FastCylinders(self.angles_rad, params)
+        elif backend == "python":
+            self._cylinders = LoopCylinders(self.angles_rad, params)
         elif backend == "numpy":
             self._cylinders = self._reference_cylinders
         else:
-            raise ValueError(f"backend must be 'numba' or 'numpy', got '{backend}'")
+            raise ValueError(f"backend must be one of {', '.join(BACKENDS)}, got '{backend}'")
         self._avoid: np.ndarray | None = None  # (W, F, 2)
         self._alpha_start: np.ndarray | None = None  # (W, F, 2) outward angle u of the start ray
         self.c_desired: np.ndarray | None = None  # (W, F, 2)

@@ -124,6 +124,9 @@ class TrackingController:
         neighbours' estimate is off by their own tracking errors, ~1 m."""
         e = m.relative_to_navigator() - self.slots_m
         v0 = self.nav_velocity.update(e, m)
+        if np.isfinite(e).all():  # every follower hears the navigator (the usual case): nothing to estimate
+            self._e_est = e
+            return e
         if self._e_est is None:
             self._e_est = np.zeros_like(e)  # followers start on their slots
         else:

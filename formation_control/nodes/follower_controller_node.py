@@ -63,7 +63,7 @@ class FollowerControllerNode(Node):
                                  math.radians(p.lidar_angle_increment_deg), 0.0, p.lidar_range_max_m)
         angles = np.radians(np.asarray(p.slot_angles_deg, dtype=float))
         formation = p.formation_radius_m * np.stack([np.cos(angles), np.sin(angles)], axis=-1)  # (K, 2)
-        # numpy avoidance by default: the node then never loads numba (memory); a ModelError exits
+        # the python avoidance backend by default: the node then never loads numba (memory); a ModelError exits
         factory = controller_factory(p.controller, self.world_params, model_dir=p.model_dir or None,
                                      backend=p.avoidance_backend)
         self.controller = factory(_OneRobotWorld(formation[p.robot_index:p.robot_index + 1], formation, self.geom))

@@ -6,6 +6,7 @@ import pytest
 from formation_control.avoidance.cylinder import virtual_cylinders
 from formation_control.avoidance.fast import FastCylinders
 from formation_control.avoidance.intervals import find_intervals
+from formation_control.avoidance.kernel import LoopCylinders
 from formation_control.avoidance.params import AvoidanceParams
 from sim_world.lidar import BeamGeometry, cast, finalize_returns
 
@@ -21,15 +22,17 @@ def random_scans(seed, n=400):
     return finalize_returns(true, 0.2 * rng.standard_normal(true.shape), GEOM)
 
 
+@pytest.mark.parametrize("path", [FastCylinders, LoopCylinders], ids=["numba", "python"])
 @pytest.mark.parametrize("fit", ["lsq", "triangle"])
 @pytest.mark.parametrize("gap", [0, 1, 2])
 @pytest.mark.parametrize("seed", [0, 1])
-def test_fast_path_equals_reference(fit, gap, seed):
+def test_loop_paths_equal_reference(path, fit, gap, seed):
+    """The kernel compiled by numba (batched, parallel) and run by the interpreter (the node)."""
     p = AvoidanceParams(circle_fit=fit, gap_beams=gap, detect_range_m=1.2)
     ranges = random_scans(seed)
     iv_ref = find_intervals(ranges, GEOM.angles_rad, p.detect_range_m, p.gap_beams)
     ref = virtual_cylinders(ranges, GEOM.angles_rad, iv_ref, p)
-    iv, fast = FastCylinders(GEOM.angles_rad, p)(ranges)
+    iv, fast = path(GEOM.angles_rad, p)(ranges)
     assert np.array_equal(iv.valid, iv_ref.valid)
     v = iv.valid
     assert np.array_equal(iv.start[v], iv_ref.start[v]) and np.array_equal(iv.end[v], iv_ref.end[v])

@@ -4,7 +4,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from formation_control.controllers.stream import StreamControllerParams, goal_frame_offset
+from formation_control.controllers.stream import goal_frame_offset
 from formation_control.controllers.tracking import TrackingController, neighbour_error
 from formation_control.methods import controller_factory
 from sim_world.params import WorldParams
