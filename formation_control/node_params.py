@@ -46,8 +46,8 @@ class ControllerNodeParams:
     controller: str = spec("ddpg-stream", "A shipped policy (ddpg-stream, ddpg-apf-risk, ddpg-apf-stop, ddpg-exponential), "
                                           "'stream-controller', 'apf-controller' or 'tracking'")
     model_dir: str = spec("", "Model directory (policy.json + actor.onnx) for a ddpg-* controller; '' = the shipped model")
-    avoidance_backend: str = spec("python", "Stream avoidance: 'python' (fastest for one robot, ~100 MB RSS), 'numpy' "
-                                            "(the reference) or 'numba' (loads numba: ~230 MB)")
+    avoidance_backend: str = spec("python", "Stream avoidance: 'python' (fastest for one robot, ~105 MB RSS), 'numpy' "
+                                            "(the reference) or 'numba' (loads numba: ~220 MB)")
     data_timeout_s: float = spec(0.5, "Publish a zero command while scan, odom or broadcast is older than this [s]", 0.01, 60.0)
     dt_s: float = spec(0.1, "Control period used to integrate accelerations into cmd_vel [s]", 1e-3, 1.0)
     v_max_mps: float = spec(0.5, "Robot maximum speed [m/s]", 0.0, 10.0)
