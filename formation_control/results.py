@@ -46,20 +46,27 @@ def write_figures(img_dir: Path, recordings: dict[str, Recording], dt_s: float, 
 
 
 def target_lines(methods: dict[str, dict[str, float]]) -> list[str]:
-    """The issue's targets for the stream policy, each marked met or not met from the table."""
-    if "ddpg-stream" not in methods:
-        return []
+    """The issues' targets, each marked met or not met from the table: the paper's stream row for
+    the stream policy and for ``stream-controller`` (the floor), and the stream policy against
+    the APF policies and that floor."""
     te, cr = "tracking_error_m", "collision_rate_pct"
-    ours = methods["ddpg-stream"]
-    checks = [(f"tracking error <= {PAPER_STREAM[0]} m (paper)", ours[te] <= PAPER_STREAM[0]),
-              (f"collision rate <= {PAPER_STREAM[1]} % (paper)", ours[cr] <= PAPER_STREAM[1])]
-    for other in ("ddpg-apf-risk", "ddpg-apf-stop", "stream-controller"):
-        if other in methods:
-            checks.append((f"beats `{other}` on tracking error ({ours[te]:.4f} vs {methods[other][te]:.4f} m)",
-                           ours[te] < methods[other][te]))
-            checks.append((f"beats `{other}` on collision rate ({ours[cr]:.4f} vs {methods[other][cr]:.4f} %)",
-                           ours[cr] < methods[other][cr]))
-    return ["", "## Targets for `ddpg-stream`", "", *[f"- {'met' if ok else 'NOT met'}: {text}" for text, ok in checks]]
+    paper = [(f"tracking error <= {PAPER_STREAM[0]} m (paper)", te, PAPER_STREAM[0]),
+             (f"collision rate <= {PAPER_STREAM[1]} % (paper)", cr, PAPER_STREAM[1])]
+    lines: list[str] = []
+    for subject, rivals in (("ddpg-stream", ("ddpg-apf-risk", "ddpg-apf-stop", "stream-controller")),
+                            ("stream-controller", ())):
+        if subject not in methods:
+            continue
+        ours = methods[subject]
+        checks = [(text, ours[key] <= bound) for text, key, bound in paper]
+        for other in rivals:
+            if other in methods:
+                checks.append((f"beats `{other}` on tracking error ({ours[te]:.4f} vs {methods[other][te]:.4f} m)",
+                               ours[te] < methods[other][te]))
+                checks.append((f"beats `{other}` on collision rate ({ours[cr]:.4f} vs {methods[other][cr]:.4f} %)",
+                               ours[cr] < methods[other][cr]))
+        lines += ["", f"## Targets for `{subject}`", "", *[f"- {'met' if ok else 'NOT met'}: {text}" for text, ok in checks]]
+    return lines
 
 
 def write_results_md(path: Path, report: dict, command: str, figures: dict[str, Path] | None = None) -> None:

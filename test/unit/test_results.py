@@ -1,0 +1,20 @@
+"""docs/RESULTS.md's target lines are read from the table, met or not."""
+from formation_control.results import target_lines
+
+
+def row(tracking_m: float, collision_pct: float) -> dict[str, float]:
+    return {"tracking_error_m": tracking_m, "collision_rate_pct": collision_pct}
+
+
+def test_targets_are_marked_from_the_table():
+    lines = target_lines({"stream-controller": row(1.30, 1.2), "ddpg-stream": row(1.10, 0.9),
+                          "ddpg-apf-risk": row(1.6, 0.5)})
+    text = "\n".join(lines)
+    assert "## Targets for `stream-controller`" in text and "## Targets for `ddpg-stream`" in text
+    floor = lines[lines.index("## Targets for `stream-controller`"):]
+    assert "- met: tracking error <= 1.3358 m (paper)" in floor
+    assert "- NOT met: collision rate <= 0.93 % (paper)" in floor
+    assert "- met: beats `stream-controller` on tracking error (1.1000 vs 1.3000 m)" in lines
+    assert "- NOT met: beats `ddpg-apf-risk` on collision rate (0.9000 vs 0.5000 %)" in lines
+    assert not any("ddpg-apf-stop" in line for line in lines)  # not in the table: no line
+    assert target_lines({"tracking": row(1.2, 0.8)}) == []
