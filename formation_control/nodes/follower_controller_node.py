@@ -35,6 +35,7 @@ from formation_control.ros_conversions import (
 from formation_control.ros_params import declare
 from sim_world.beams import BeamGeometry
 from sim_world.params import WorldParams
+from sim_world.scenario import formation_slots
 from sim_world.sensing import Measurements
 
 INPUTS = ("scan", "odom", "relative", "bearings")
@@ -61,8 +62,8 @@ class FollowerControllerNode(Node):
             lidar_range_max_m=p.lidar_range_max_m)
         self.geom = BeamGeometry(p.lidar_n_beams, math.radians(p.lidar_angle_min_deg),
                                  math.radians(p.lidar_angle_increment_deg), 0.0, p.lidar_range_max_m)
-        angles = np.radians(np.asarray(p.slot_angles_deg, dtype=float))
-        formation = p.formation_radius_m * np.stack([np.cos(angles), np.sin(angles)], axis=-1)  # (K, 2)
+        formation = formation_slots(WorldParams(n_followers=len(p.slot_angles_deg), slot_angles_deg=p.slot_angles_deg,
+                                                formation_radius_m=p.formation_radius_m))  # (K, 2) by robot index
         # the python avoidance backend by default: the node then never loads numba (memory); a ModelError exits
         factory = controller_factory(p.controller, self.world_params, model_dir=p.model_dir or None,
                                      backend=p.avoidance_backend)
