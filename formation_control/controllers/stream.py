@@ -23,8 +23,8 @@ import numpy as np
 
 from formation_control.avoidance.params import AvoidanceParams
 from formation_control.avoidance.stream import StreamAvoidance, bound_value, stream_value
-from formation_control.controllers.tracking import (TrackingController, TrackingParams, steer_to_inputs,
-                                                     velocity_to_inputs)
+from formation_control.controllers.tracking import (TrackingController, TrackingParams, speed_and_heading_error,
+                                                     steer_to_inputs)
 from sim_world.dynamics import wrap_angle
 from sim_world.params import WorldParams, spec
 from sim_world.sensing import Measurements
@@ -85,6 +85,7 @@ class StreamController:
         r = self.gains.risk_distance_m
         self.avoidance = StreamAvoidance(avoidance or AvoidanceParams(d_risk_m=r, detect_range_m=r), angles_rad, backend)
         self.angles_rad = np.asarray(angles_rad, dtype=float)  # (B,)
+        self._travel_cone = np.abs(self.angles_rad) <= np.radians(self.gains.travel_cone_deg)  # (B,)
         self.cylinders = None  # the last step's (Cylinders, avoid flags (W, F, 2)), for display
 
     def reset(self) -> None:
@@ -97,14 +98,12 @@ class StreamController:
         _, cyl, _ = self.avoidance.update(m.scan_m)
         avoid = self.avoidance.avoid  # (W, F, 2)
         self.cylinders = (cyl, avoid)
-        speed = np.hypot(desired[..., 0], desired[..., 1])
-        goal = np.where(speed > 1e-6, np.arctan2(desired[..., 1], desired[..., 0]), m.heading_rad)  # (W, F) world
-        goal_rel = wrap_angle(goal - m.heading_rad)[..., None]  # (W, F, 1) in the robot frame
+        speed, goal_rel = speed_and_heading_error(desired, m.heading_rad)  # (W, F): goal direction in the robot frame
         side = np.argmin(np.where(avoid, cyl.shortest_m, np.inf), axis=-1)[..., None]  # (W, F, 1)
-        offset, pass_side = goal_frame_offset(cyl.centre_m, cyl.radius_m, goal_rel, ap.d_stop_m, ap.flow_speed,
+        offset, pass_side = goal_frame_offset(cyl.centre_m, cyl.radius_m, goal_rel[..., None], ap.d_stop_m, ap.flow_speed,
                                               g.k_stream)
         offset = np.take_along_axis(np.clip(offset, -g.max_offset_rad, g.max_offset_rad), side, axis=-1)[..., 0]
-        flow_heading = wrap_angle(goal_rel[..., 0] + offset)  # (W, F) robot frame
+        flow_heading = wrap_angle(goal_rel + offset)  # (W, F) robot frame
         centre = np.take_along_axis(cyl.centre_m, side[..., None], axis=-2)[..., 0, :]  # (W, F, 2)
         tangent = wrap_angle(np.arctan2(centre[..., 1], centre[..., 0])
                              + np.take_along_axis(pass_side, side, axis=-1)[..., 0] * np.pi / 2)
@@ -115,7 +114,8 @@ class StreamController:
         avoiding = steer_to_inputs(np.clip(np.minimum(speed, cap), np.minimum(g.min_avoid_speed_mps, cap), None),
                                    heading, m, w, self.tracking.gains)
         avoiding[..., 0] = np.where(m.speed_mps > cap, -w.a_max_mps2, avoiding[..., 0])  # over the cap: full brake
-        return np.where(avoid.any(axis=-1)[..., None], avoiding, velocity_to_inputs(desired, m, w, self.tracking.gains))
+        tracking = steer_to_inputs(speed, goal_rel, m, w, self.tracking.gains)  # = velocity_to_inputs(desired)
+        return np.where(avoid.any(axis=-1)[..., None], avoiding, tracking)
 
     def _speed_cap(self, scan_m: np.ndarray, heading_rel: np.ndarray) -> np.ndarray:
         """Largest speed that can still stop ``stop_margin`` short of the nearest return within
@@ -123,6 +123,6 @@ class StreamController:
         moves now: sqrt(2 a_max (rho - stop_margin)). (W, F)"""
         g = self.gains
         cone = np.abs(wrap_angle(self.angles_rad - heading_rel[..., None])) <= np.radians(g.brake_cone_deg)
-        cone |= np.abs(self.angles_rad) <= np.radians(g.travel_cone_deg)
+        cone |= self._travel_cone
         nearest = np.min(np.where(cone, scan_m, np.inf), axis=-1)
         return np.sqrt(2.0 * self.world.a_max_mps2 * np.maximum(nearest - g.stop_margin_m, 0.0))

@@ -36,10 +36,15 @@ def velocity_to_inputs(
     desired_mps: np.ndarray, m: Measurements, world: WorldParams, gains: TrackingParams,
 ) -> np.ndarray:
     """Inputs [a, beta] (W, F, 2) that steer a unicycle onto a desired world velocity (W, F, 2)."""
+    return steer_to_inputs(*speed_and_heading_error(desired_mps, m.heading_rad), m, world, gains)
+
+
+def speed_and_heading_error(desired_mps: np.ndarray, heading_rad: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Speed and heading error (W, F) each of a desired world velocity (W, F, 2). A (near) zero
+    velocity has no direction: its heading error is 0 (hold the heading) instead of atan2(0, 0)."""
     speed = np.hypot(desired_mps[..., 0], desired_mps[..., 1])
-    # a (near) zero desired velocity has no direction: hold the heading instead of atan2(0, 0)
-    err = np.where(speed > 1e-6, wrap_angle(np.arctan2(desired_mps[..., 1], desired_mps[..., 0]) - m.heading_rad), 0.0)
-    return steer_to_inputs(speed, err, m, world, gains)
+    err = np.where(speed > 1e-6, wrap_angle(np.arctan2(desired_mps[..., 1], desired_mps[..., 0]) - heading_rad), 0.0)
+    return speed, err
 
 
 def steer_to_inputs(
