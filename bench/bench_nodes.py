@@ -130,7 +130,7 @@ def main() -> None:
     print(f"                                 {pct(compute_numba)}   (avoidance_backend numba)")
     compute_cold = compute_times_s(args.controller, 300, "python", gap_s=0.05)
     print(f"  with 50 ms between steps       {pct(compute_cold)}   (python; as in a 20 Hz node: cold caches)")
-    lat = latency_s(args.controller, 15.0)
+    lat = latency_s(args.controller, 60.0)  # ~1200 commands: 12 above the p99
     print(f"scan -> cmd through DDS          {pct(lat)}")
     figures = {"compute_p50_ms": 1e3 * np.percentile(compute, 50), "compute_p99_ms": 1e3 * np.percentile(compute, 99),
                "compute_numpy_p99_ms": 1e3 * np.percentile(compute_numpy, 99),

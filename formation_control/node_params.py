@@ -5,6 +5,8 @@ from dataclasses import dataclass
 
 from sim_world.params import spec
 
+EXECUTORS = ("events", "single")  # rclpy executors of the follower_controller node
+
 
 @dataclass(frozen=True)
 class SimNodeParams:
@@ -48,6 +50,8 @@ class ControllerNodeParams:
     model_dir: str = spec("", "Model directory (policy.json + actor.onnx) for a ddpg-* controller; '' = the shipped model")
     avoidance_backend: str = spec("python", "Stream avoidance: 'python' (fastest for one robot, ~105 MB RSS), 'numpy' "
                                             "(the reference) or 'numba' (loads numba: ~220 MB)")
+    executor: str = spec("events", "rclpy executor: 'events' (EventsExecutor, experimental in Jazzy; ~0.4 ms less "
+                                   "scan->cmd latency here) or 'single' (SingleThreadedExecutor)")
     data_timeout_s: float = spec(0.5, "Publish a zero command while scan, odom or broadcast is older than this [s]", 0.01, 60.0)
     dt_s: float = spec(0.1, "Control period used to integrate accelerations into cmd_vel [s]", 1e-3, 1.0)
     v_max_mps: float = spec(0.5, "Robot maximum speed [m/s]", 0.0, 10.0)
@@ -66,6 +70,8 @@ class ControllerNodeParams:
 
         if self.avoidance_backend not in BACKENDS:
             raise ValueError(f"avoidance_backend must be one of {', '.join(BACKENDS)}, got '{self.avoidance_backend}'")
+        if self.executor not in EXECUTORS:
+            raise ValueError(f"executor must be one of {', '.join(EXECUTORS)}, got '{self.executor}'")
         if self.robot_index >= len(self.slot_angles_deg):
             raise ValueError(f"robot_index {self.robot_index} has no entry in slot_angles_deg "
                              f"({len(self.slot_angles_deg)} slots)")

@@ -63,22 +63,46 @@ def ranges_to_scan(ranges_m: np.ndarray, geom: BeamGeometry, t_s: float, frame: 
     return msg
 
 
-def scan_to_ranges(msg: LaserScan, geom: BeamGeometry) -> np.ndarray:
+class ScanResampler:
     """Any LaserScan -> ranges on ``geom``'s beams (+inf = no return).
 
     Readings outside [range_min, range_max] or not finite (NaN, +/-Inf, REP 117) are no return;
     each target beam takes the shortest valid reading whose angle rounds to it (nearest beam),
     so a denser or sparser real lidar feeds the model's geometry.
+
+    A lidar keeps its geometry, so the map from its beams to ``geom``'s is worked out once per
+    geometry (n, angle_min, angle_increment) and reused: rebuilding it cost ~0.2 ms of every
+    step on this machine. A scan already on ``geom``'s beams skips the map altogether.
     """
-    r = np.asarray(msg.ranges, dtype=np.float64)
-    ok = np.isfinite(r) & (r >= msg.range_min) & (r <= msg.range_max) & (r < geom.range_max_m)
-    src_angles = msg.angle_min + msg.angle_increment * np.arange(len(r))
-    out = np.full(geom.n_beams, np.inf)
-    offset = np.mod(src_angles - geom.angle_min_rad + 0.5 * geom.angle_increment_rad, 2.0 * math.pi)
-    target = np.floor(offset / geom.angle_increment_rad).astype(np.int64)
-    keep = ok & (target < geom.n_beams)
-    np.minimum.at(out, target[keep], r[keep])
-    return out
+
+    def __init__(self, geom: BeamGeometry) -> None:
+        self.geom = geom
+        self._key: tuple[int, float, float] | None = None
+        self._target = np.zeros(0, np.int64)  # (n_src,) target beam of each source beam
+        self._on_grid = np.zeros(0, bool)  # (n_src,) its angle rounds to a target beam
+        self._identity = False  # source beam k is target beam k, for every k
+
+    def _map(self, n: int, angle_min_rad: float, angle_increment_rad: float) -> None:
+        g = self.geom
+        src_angles = angle_min_rad + angle_increment_rad * np.arange(n)
+        offset = np.mod(src_angles - g.angle_min_rad + 0.5 * g.angle_increment_rad, 2.0 * math.pi)
+        self._target = np.floor(offset / g.angle_increment_rad).astype(np.int64)
+        self._on_grid = self._target < g.n_beams
+        self._identity = n == g.n_beams and bool(np.all(self._target == np.arange(n)))
+        self._key = (n, angle_min_rad, angle_increment_rad)
+
+    def __call__(self, msg: LaserScan) -> np.ndarray:
+        r = np.asarray(msg.ranges, dtype=np.float64)  # (n_src,)
+        key = (len(r), float(msg.angle_min), float(msg.angle_increment))
+        if key != self._key:
+            self._map(*key)
+        ok = np.isfinite(r) & (r >= msg.range_min) & (r <= msg.range_max) & (r < self.geom.range_max_m)
+        if self._identity:
+            return np.where(ok, r, np.inf)
+        out = np.full(self.geom.n_beams, np.inf)
+        keep = ok & self._on_grid
+        np.minimum.at(out, self._target[keep], r[keep])
+        return out
 
 
 def bearings_to_markers(ids: np.ndarray, range_m: np.ndarray, bearing_rad: np.ndarray, t_s: float, frame: str,

@@ -10,6 +10,7 @@
     controller: ddpg-stream
     model_dir: ""
     avoidance_backend: python
+    executor: events
     data_timeout_s: 0.5
     dt_s: 0.1
     v_max_mps: 0.5

@@ -22,14 +22,13 @@ from visualization_msgs.msg import Marker, MarkerArray
 
 from formation_control.methods import controller_factory
 from formation_control.node_params import ControllerNodeParams
-from formation_control.nodes.runner import RELIABLE, run_node
+from formation_control.nodes.runner import RELIABLE, make_executor, run_node
 from formation_control.ros_conversions import (
     markers_stamp_ns,
     markers_to_bearings,
     cylinders_to_markers,
+    ScanResampler,
     odometry_to_state,
-    scan_to_ranges,
-    stamp_from_ns,
     stamp_ns,
 )
 from formation_control.ros_params import declare
@@ -62,6 +61,7 @@ class FollowerControllerNode(Node):
             lidar_range_max_m=p.lidar_range_max_m)
         self.geom = BeamGeometry(p.lidar_n_beams, math.radians(p.lidar_angle_min_deg),
                                  math.radians(p.lidar_angle_increment_deg), 0.0, p.lidar_range_max_m)
+        self.resample = ScanResampler(self.geom)
         formation = formation_slots(WorldParams(n_followers=len(p.slot_angles_deg), slot_angles_deg=p.slot_angles_deg,
                                                 formation_radius_m=p.formation_radius_m))  # (K, 2) by robot index
         # the python avoidance backend by default: the node then never loads numba (memory); a ModelError exits
@@ -72,6 +72,10 @@ class FollowerControllerNode(Node):
         self.latest: dict[str, tuple[int, object]] = {}
         self.last_ns = -1
         self.stale = False
+        # one command message of each type, refilled every step (publish serialises it at once)
+        self.cmd_accel = AccelStamped()
+        self.cmd_accel.header.frame_id = f"robot_{p.robot_index}/base_link"
+        self.cmd_vel = Twist()
         self.pub_accel = self.create_publisher(AccelStamped, "cmd_accel", RELIABLE)
         self.pub_vel = self.create_publisher(Twist, "cmd_vel", RELIABLE)
         self.pub_cyl = self.create_publisher(MarkerArray, "cylinders", 10)
@@ -96,7 +100,7 @@ class FollowerControllerNode(Node):
 
     def measurements(self) -> Measurements:
         i = self.p.robot_index
-        ranges = scan_to_ranges(self.latest["scan"][1], self.geom)
+        ranges = self.resample(self.latest["scan"][1])
         state = odometry_to_state(self.latest["odom"][1])
         rel = self.latest["relative"][1]
         n = max([mk.id for mk in rel.markers] + [i + 1]) + 1
@@ -127,12 +131,10 @@ class FollowerControllerNode(Node):
                                                       f"robot_{self.p.robot_index}/base_link"))
 
     def publish(self, t_ns: int, a: float, beta: float, v: float, omega: float) -> None:
-        cmd = AccelStamped()
-        cmd.header.stamp = stamp_from_ns(t_ns)
-        cmd.header.frame_id = f"robot_{self.p.robot_index}/base_link"
+        cmd, vel = self.cmd_accel, self.cmd_vel
+        cmd.header.stamp.sec, cmd.header.stamp.nanosec = divmod(t_ns, 1_000_000_000)
         cmd.accel.linear.x, cmd.accel.angular.z = a, beta
         self.pub_accel.publish(cmd)
-        vel = Twist()
         vel.linear.x = float(np.clip(v + a * self.p.dt_s, 0.0, self.p.v_max_mps))
         vel.angular.z = float(np.clip(omega + beta * self.p.dt_s, -self.p.omega_max_radps, self.p.omega_max_radps))
         self.pub_vel.publish(vel)
@@ -151,7 +153,7 @@ class FollowerControllerNode(Node):
 
 
 def main(args: list[str] | None = None) -> None:
-    run_node(FollowerControllerNode, "follower_controller", args)
+    run_node(FollowerControllerNode, "follower_controller", args, executor_of=lambda node: make_executor(node.p.executor))
 
 
 if __name__ == "__main__":

@@ -14,7 +14,7 @@ from rclpy.qos import qos_profile_sensor_data
 from sensor_msgs.msg import LaserScan
 from visualization_msgs.msg import MarkerArray
 
-from formation_control.nodes.runner import RELIABLE
+from formation_control.nodes.runner import RELIABLE, make_executor
 from formation_control.ros_conversions import bearings_to_markers, ranges_to_scan, stamp_ns, state_to_odometry
 from sim_world.beams import BeamGeometry
 from sim_world.params import WorldParams
@@ -27,6 +27,10 @@ class ControllerProbe:
 
     def __init__(self, ns: str = "/robot_0") -> None:
         self.node = rclpy.create_node("controller_probe")
+        # its own EventsExecutor, as the controller's: on 2 cores the probe's executor work
+        # competes with the controller it measures
+        self.executor = make_executor("events")
+        self.executor.add_node(self.node)
         n = self.node
         self.ns = ns
         self.pubs = {
@@ -48,7 +52,7 @@ class ControllerProbe:
         while not (all(p.get_subscription_count() > 0 for p in self.pubs.values()) and self.sub.get_publisher_count() > 0):
             if time.monotonic() - t0 > timeout_s:
                 raise TimeoutError("controller node not discovered")
-            rclpy.spin_once(self.node, timeout_sec=0.05)
+            self.executor.spin_once(timeout_sec=0.05)
 
     def publish(self, skip: str | None = None) -> None:
         """One set of inputs, all stamped with the node clock's now."""
@@ -77,7 +81,7 @@ class ControllerProbe:
                 next_pub = now + 1.0 / rate_hz
             # block until a command arrives or the next publish is due: a polling loop would take
             # a core from the controller on a 2-core machine and inflate the latency it measures
-            rclpy.spin_once(self.node, timeout_sec=max(min(next_pub, t_end) - time.monotonic(), 0.0))
+            self.executor.spin_once(timeout_sec=max(min(next_pub, t_end) - time.monotonic(), 0.0))
         return [m for _, m in self.commands[start:]]
 
     def latencies_s(self) -> np.ndarray:
@@ -90,4 +94,5 @@ class ControllerProbe:
         return np.array(out)
 
     def close(self) -> None:
+        self.executor.shutdown()
         self.node.destroy_node()

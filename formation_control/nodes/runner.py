@@ -1,11 +1,13 @@
 """What every node's ``main()`` shares: QoS of the trial topics and the Jazzy-demo shutdown."""
 from __future__ import annotations
 
+import gc
 from typing import Callable
 
 import rclpy
 from rclpy.exceptions import ParameterException
-from rclpy.executors import ExternalShutdownException
+from rclpy.executors import Executor, ExternalShutdownException, SingleThreadedExecutor
+from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
@@ -13,17 +15,42 @@ RELIABLE = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE)
 LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 
+def make_executor(kind: str) -> Executor:
+    """'events': rclpy's EventsExecutor (an event queue in C++; experimental in Jazzy), or
+    'single': the SingleThreadedExecutor, which rebuilds its wait set in Python on every wake."""
+    return EventsExecutor() if kind == "events" else SingleThreadedExecutor()
+
+
+def spin(node: Node, executor: Executor | None) -> None:
+    """``rclpy.spin``; with an executor, its ``spin_once`` in a loop: in Jazzy (rclpy 7.1.5)
+    ``EventsExecutor.spin()`` busy-loops a core after SIGINT instead of returning."""
+    if executor is None:
+        rclpy.spin(node)
+        return
+    executor.add_node(node)
+    while rclpy.ok():
+        executor.spin_once(timeout_sec=0.1)
+
+
 def run_node(make_node: Callable[[], Node], name: str, args: list[str] | None = None,
-             before_destroy: Callable[[Node], None] | None = None) -> None:
-    """Spin a node until shutdown; exit 2 with a one-line reason on a bad parameter (rclpy's
-    range and type checks, or our ValueError, ModelError included), or with the code of a
-    SystemExit the node raised."""
+             before_destroy: Callable[[Node], None] | None = None,
+             executor_of: Callable[[Node], Executor] | None = None) -> None:
+    """Spin a node until shutdown (on ``executor_of(node)`` if given); exit 2 with a one-line
+    reason on a bad parameter (rclpy's range and type checks, or our ValueError, ModelError
+    included), or with the code of a SystemExit the node raised.
+
+    Everything made while starting (modules, the model) is frozen out of the garbage
+    collector: a full collection then no longer scans it, which paused a controller for
+    ~28 ms (measured) in the middle of a step."""
     rclpy.init(args=args)  # rclpy turns SIGINT and SIGTERM into a shutdown
     node = None
+    executor = None
     code = 0
     try:
         node = make_node()
-        rclpy.spin(node)
+        executor = executor_of(node) if executor_of is not None else None
+        gc.freeze()
+        spin(node, executor)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except SystemExit as exc:
@@ -32,6 +59,8 @@ def run_node(make_node: Callable[[], Node], name: str, args: list[str] | None = 
         print(f"{name}: error: {exc}", flush=True)
         code = 2
     finally:
+        if executor is not None:
+            executor.shutdown()
         if node is not None:
             if before_destroy is not None:
                 before_destroy(node)
