@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import shutil
+import signal
 import subprocess
 import sys
 from pathlib import Path
@@ -28,6 +29,7 @@ def start_exit(*params: str) -> subprocess.CompletedProcess:
     (("-p", "data_timeout_s:=-1.0"), "data_timeout_s out of range"),
     (("-p", "lidar_n_beams:=many"), "expecting type 'INTEGER'"),
     (("-p", "controller:=magic"), "controller must be one of"),
+    (("-p", "executor:=threads"), "executor must be one of"),
     (("-p", "controller:=ddpg-stream", "-p", "model_dir:=/nonexistent/model"), "no policy config at /nonexistent/model"),
     (("-p", "controller:=ddpg-stream", "-p", "a_max_mps2:=0.5"), "model trained for a_max_mps2"),
 ])
@@ -63,9 +65,11 @@ def computed(m: AccelStamped) -> bool:
     return m.header.frame_id == "robot_0/base_link"
 
 
-def test_zero_command_while_inputs_are_stale_and_resume():
-    proc = subprocess.Popen([*NODE, "-r", "__ns:=/robot_0", "-p", "robot_index:=0", "-p", "data_timeout_s:=0.5"],
-                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+@pytest.mark.parametrize("executor", ["events", "single"])
+def test_zero_command_while_inputs_are_stale_and_resume(executor):
+    """... on either executor; Ctrl-C then stops the node (Jazzy's EventsExecutor.spin() would hang)."""
+    proc = subprocess.Popen([*NODE, "-r", "__ns:=/robot_0", "-p", "robot_index:=0", "-p", "data_timeout_s:=0.5",
+                             "-p", f"executor:={executor}"], stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     rclpy.init()
     probe = ControllerProbe()
     try:
@@ -83,6 +87,7 @@ def test_zero_command_while_inputs_are_stale_and_resume():
     finally:
         probe.close()
         rclpy.try_shutdown()
-        proc.terminate()
+        proc.send_signal(signal.SIGINT)
         out, _ = proc.communicate(timeout=20)
+    assert proc.returncode == 0, out
     assert "inputs stale: publishing zero commands" in out
