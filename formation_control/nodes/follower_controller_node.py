@@ -6,7 +6,8 @@ Subscribes ``scan`` (any LaserScan geometry, resampled to the controller's), ``o
 ``cmd_vel`` (Twist: accelerations integrated over dt and clipped to the limits) and its
 virtual cylinders (``cylinders``, MarkerArray). A step runs when scan, odom, relative and
 bearings of the same stamp have arrived; a zero command goes out while any of them is older
-than ``data_timeout_s``.
+than ``data_timeout_s``. Spins rclpy's EventsExecutor unless ``executor`` is 'single'
+(docs/INTERFACES.md: measured latency).
 """
 from __future__ import annotations
 
