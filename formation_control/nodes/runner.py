@@ -41,8 +41,8 @@ def run_node(make_node: Callable[[], Node], name: str, args: list[str] | None = 
 
     Everything made while starting (modules, the model) is frozen out of the garbage
     collector: a full collection then no longer scans it. Unfrozen, one full collection in a
-    process running the controller's step took 28 ms (measured), ten 20 Hz periods' worth of
-    latency budget, in the middle of a step."""
+    process running the controller's step took 28 ms (measured), over five times the 5 ms
+    scan -> cmd target."""
     rclpy.init(args=args)  # rclpy turns SIGINT and SIGTERM into a shutdown
     node = None
     executor = None
