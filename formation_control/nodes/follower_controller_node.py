@@ -30,6 +30,7 @@ from formation_control.ros_conversions import (
     cylinders_to_markers,
     ScanResampler,
     odometry_to_state,
+    stamp_from_ns,
     stamp_ns,
 )
 from formation_control.ros_params import declare
@@ -133,7 +134,7 @@ class FollowerControllerNode(Node):
 
     def publish(self, t_ns: int, a: float, beta: float, v: float, omega: float) -> None:
         cmd, vel = self.cmd_accel, self.cmd_vel
-        cmd.header.stamp.sec, cmd.header.stamp.nanosec = divmod(t_ns, 1_000_000_000)
+        cmd.header.stamp = stamp_from_ns(t_ns)
         cmd.accel.linear.x, cmd.accel.angular.z = a, beta
         self.pub_accel.publish(cmd)
         vel.linear.x = float(np.clip(v + a * self.p.dt_s, 0.0, self.p.v_max_mps))
