@@ -2,7 +2,8 @@
 
 Step k pairs every follower's ``odom`` stamped t_k with ``/navigator/odom`` stamped t_k
 (the navigator publishes its state for t_{k+1} after step k); ``/world/contacts`` gives the
-contact flags of every step.
+contact flags of every step (bit 1 an obstacle, bit 2 another follower), and the obstacle
+markers of ``/world/markers`` stamped t_k the obstacles for the clearance at t_k.
 """
 from __future__ import annotations
 
@@ -13,7 +14,8 @@ import numpy as np
 from rosbags.highlevel import AnyReader
 from rosbags.typesys import Stores, get_typestore
 
-from sim_world.metrics import MetricsAccumulator
+from sim_world.contact import obstacle_clearance
+from sim_world.metrics import CONTACT_OBSTACLE, CONTACT_PAIR, MetricsAccumulator
 from sim_world.params import WorldParams
 from sim_world.scenario import formation_slots
 
@@ -29,30 +31,53 @@ def read_trial(bag: Path) -> dict:
         raise FileNotFoundError(f"no bag at {bag}")
     followers: dict[int, dict[int, tuple]] = defaultdict(dict)
     navigator: dict[int, tuple] = {}
+    obstacles: dict[int, list[tuple]] = {}  # stamp -> [(x, y, radius)] of the present obstacles
     contacts: list[list[int]] = []
     counts: dict[str, int] = defaultdict(int)
     with AnyReader([Path(bag)], default_typestore=get_typestore(Stores.ROS2_JAZZY)) as reader:
         for conn, _, raw in reader.messages():
             counts[conn.topic] += 1
-            if conn.topic.endswith("/odom") or conn.topic == "/world/contacts":
+            if conn.topic.endswith("/odom") or conn.topic in ("/world/contacts", "/world/markers"):
                 msg = reader.deserialize(raw, conn.msgtype)
-                if conn.topic == "/navigator/odom":
+                if conn.topic == "/world/markers":
+                    present = [mk for mk in msg.markers if mk.ns == "obstacles" and mk.action == 0]  # 0 = ADD
+                    if msg.markers:
+                        obstacles[_stamp(msg.markers[0])] = [(mk.pose.position.x, mk.pose.position.y, mk.scale.x / 2)
+                                                             for mk in present]
+                elif conn.topic == "/navigator/odom":
                     navigator[_stamp(msg)] = (msg.pose.pose.position.x, msg.pose.pose.position.y)
                 elif conn.topic == "/world/contacts":
                     contacts.append(list(msg.data))
                 else:
                     i = int(conn.topic.split("/")[1].split("_")[1])
                     followers[_stamp(msg)][i] = (msg.pose.pose.position.x, msg.pose.pose.position.y)
-    return {"followers": dict(followers), "navigator": navigator, "contacts": contacts, "counts": dict(counts)}
+    return {"followers": dict(followers), "navigator": navigator, "obstacles": obstacles, "contacts": contacts,
+            "counts": dict(counts)}
 
 
 def trial_arrays(trial: dict) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Matched steps: followers (K, F, 2), navigator (K, 2), and all contact flags (T, F)."""
+    """Matched steps: followers (K, F, 2), navigator (K, 2), and all contact flags (T, F)
+    (bit 1 an obstacle, bit 2 another follower)."""
     n = 1 + max(i for per in trial["followers"].values() for i in per)
     stamps = sorted(t for t, per in trial["followers"].items() if t in trial["navigator"] and len(per) == n)
     fol = np.array([[trial["followers"][t][i] for i in range(n)] for t in stamps]).reshape(-1, n, 2)
     nav = np.array([trial["navigator"][t] for t in stamps]).reshape(-1, 2)
-    return fol, nav, np.array(trial["contacts"], dtype=bool).reshape(-1, n)
+    return fol, nav, np.array(trial["contacts"], dtype=np.uint8).reshape(-1, n)
+
+
+def trial_clearances(trial: dict, body_radius_m: float) -> np.ndarray:
+    """Clearance of every follower at every stamp with both odometry of all followers and the
+    obstacles: (K, F)."""
+    n = 1 + max(i for per in trial["followers"].values() for i in per)
+    out = []
+    for t in sorted(trial["obstacles"]):
+        per = trial["followers"].get(t, {})
+        if len(per) != n:
+            continue
+        obs = np.array(trial["obstacles"][t], dtype=float).reshape(1, -1, 3)
+        pos = np.array([per[i] for i in range(n)], dtype=float)[None]
+        out.append(obstacle_clearance(pos, obs[..., :2], obs[..., 2], body_radius_m)[0])
+    return np.array(out).reshape(-1, n)
 
 
 def report(bag: Path, params: WorldParams | None = None) -> tuple[dict[str, float], dict]:
@@ -64,14 +89,11 @@ def report(bag: Path, params: WorldParams | None = None) -> tuple[dict[str, floa
     n = fol.shape[1]
     params = params or WorldParams(n_followers=n, slot_angles_deg=())
     e = fol - nav[:, None, :] - formation_slots(params)[None]
-    err = MetricsAccumulator(1, n)
+    acc = MetricsAccumulator(1, n)
     for k in range(len(e)):
-        err.add(np.linalg.norm(e[k], axis=-1)[None], np.zeros((1, n), bool))
-    col = MetricsAccumulator(1, n)
+        acc.add_tracking(np.linalg.norm(e[k], axis=-1)[None])
     for c in contacts:
-        col.add(np.zeros((1, n)), c[None])
-    tracking, collisions = err.result(), col.result()
-    metrics = {"tracking_error_m": tracking["tracking_error_m"], "tracking_error_sum_m": tracking["tracking_error_sum_m"],
-               "collision_rate_pct": collisions["collision_rate_pct"],
-               "collision_free_episodes_pct": collisions["collision_free_episodes_pct"]}
-    return metrics, trial
+        acc.add_contacts((c & CONTACT_OBSTACLE)[None] > 0, (c & CONTACT_PAIR)[None] > 0)
+    for clearance in trial_clearances(trial, params.body_radius_m):
+        acc.add_clearance(clearance[None])
+    return acc.result(), trial

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import argparse
+from dataclasses import replace
 import json
 import sys
 from pathlib import Path
@@ -9,7 +10,8 @@ from pathlib import Path
 from formation_control.avoidance.costs import COSTS
 from formation_control.methods import METHODS, controller_factory, is_method
 from formation_control.node_params import SimNodeParams
-from formation_control.training.config import DDPGConfig
+from formation_control.robustness import ROBUSTNESS_PROTOCOL
+from formation_control.training.config import RECIPES, DDPGConfig, recipe
 from formation_control.training.env import EnvParams
 from sim_world.metrics import METRIC_KEYS
 from sim_world.params import WorldParams, field_names, load_yaml
@@ -51,31 +53,57 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     return 0
 
 
-def cmd_evaluate(args: argparse.Namespace) -> int:
+def evaluate_method(params: WorldParams, name: str, proto: dict, record: int | None = None,
+                    label: str = "") -> tuple[dict[str, float], object]:
+    """One method on the protocol's worlds: (rounded metrics, recording of world ``record`` or None)."""
     from tqdm import tqdm
 
     from formation_control.rollout import run_episodes
 
+    factory = controller_factory(name, params)
+    seeds = list(range(proto["seed0"], proto["seed0"] + proto["episodes"]))
+    with tqdm(total=proto["steps"], desc=label or name, unit="step", disable=None) as bar:
+        metrics, rec = run_episodes(params, factory, seeds, proto["steps"], record_world=record, on_step=bar.update)
+    return {k: round(v, 6) for k, v in metrics.result().items()}, rec
+
+
+def cmd_evaluate(args: argparse.Namespace) -> int:
     params = world_params(args.params)
-    proto = dict(PAPER_PROTOCOL) if args.protocol == "paper" else {}
+    fixed = {"paper": PAPER_PROTOCOL, "robustness": ROBUSTNESS_PROTOCOL}.get(args.protocol)
+    proto = dict(fixed or {})
     for key in ("episodes", "steps", "seed0"):
         if getattr(args, key) is not None:
-            if args.protocol == "paper" and getattr(args, key) != PAPER_PROTOCOL[key]:
-                raise ValueError(f"--protocol paper fixes --{key} to {PAPER_PROTOCOL[key]}")
+            if fixed is not None and getattr(args, key) != fixed[key]:
+                raise ValueError(f"--protocol {args.protocol} fixes --{key} to {fixed[key]}")
             proto[key] = getattr(args, key)
     proto.setdefault("episodes", 10)
     proto.setdefault("steps", 500)
     proto.setdefault("seed0", 0)
     methods = [m.strip() for m in args.methods.split(",") if m.strip()]
-    factories = {m: controller_factory(m, params) for m in methods}  # fail fast on a bad name or model
-    seeds = list(range(proto["seed0"], proto["seed0"] + proto["episodes"]))
-    results, recordings = {}, {}
+    for m in methods:
+        controller_factory(m, params)  # fail fast on a bad name or model
+    command = " ".join(["formation-control", *sys.argv[1:]])
+    if args.protocol == "robustness":
+        from formation_control.robustness import run_robustness, write_robustness_section
+
+        cells = tuple(c.strip() for c in args.cells.split(",")) if args.cells else None
+        report = run_robustness(params, methods, lambda p, m: evaluate_method(p, m, proto, label=m)[0], proto,
+                                **({"cells": cells} if cells else {}))
+        for cell, data in report["cells"].items():
+            print(f"cell {cell}")
+            print(format_table(data["methods"]))
+        if args.json:
+            Path(args.json).parent.mkdir(parents=True, exist_ok=True)
+            write_json(Path(args.json), report)
+            print(f"wrote {args.json}")
+        if args.results_md:
+            write_robustness_section(Path(args.results_md), report, command)
+            print(f"wrote {args.results_md}")
+        return 0
     record = 0 if args.results_md else None  # the figures show the first world
-    for name, factory in factories.items():
-        with tqdm(total=proto["steps"], desc=name, unit="step", disable=None) as bar:
-            metrics, recordings[name] = run_episodes(params, factory, seeds, proto["steps"], record_world=record,
-                                                     on_step=bar.update)
-        results[name] = {k: round(v, 6) for k, v in metrics.result().items()}
+    results, recordings = {}, {}
+    for name in methods:
+        results[name], recordings[name] = evaluate_method(params, name, proto, record)
     protocol = {**proto, "protocol": args.protocol, "noise_scale": params.noise_scale,
                 "lidar_noise_std_m": params.lidar_noise_std_m, "n_followers": params.n_followers}
     report = {"methods": results, "protocol": protocol}
@@ -88,16 +116,17 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
         from formation_control.results import write_figures, write_results_md
 
         md = Path(args.results_md)
-        figures = write_figures(md.parent / "img" / "results", recordings, params.dt_s, seeds[0])
-        write_results_md(md, report, command=" ".join(["formation-control", *sys.argv[1:]]), figures=figures)
+        figures = write_figures(md.parent / "img" / "results", recordings, params.dt_s, proto["seed0"])
+        write_results_md(md, report, command=command, figures=figures)
         print(f"wrote {args.results_md}")
     return 0
 
 
 def format_table(results: dict[str, dict[str, float]]) -> str:
     """A fixed-width table of the metrics, one row per method."""
-    head = f"{'method':<20}" + "".join(f"{k:>30}" for k in METRIC_KEYS)
-    rows = [f"{name:<20}" + "".join(f"{r[k]:>30.4f}" for k in METRIC_KEYS) for name, r in results.items()]
+    width = max([20, *(len(n) + 2 for n in results)])
+    head = f"{'method':<{width}}" + "".join(f"{k:>{len(k) + 2}}" for k in METRIC_KEYS)
+    rows = [f"{name:<{width}}" + "".join(f"{r[k]:>{len(k) + 2}.4f}" for k in METRIC_KEYS) for name, r in results.items()]
     return "\n".join([head, *rows])
 
 
@@ -107,11 +136,11 @@ def cmd_train(args: argparse.Namespace) -> int:
     out = Path(args.out)
     if out.exists() and any(out.iterdir()) and not args.overwrite:
         raise ValueError(f"{out} is not empty (pass --overwrite to replace its run)")
-    steps = args.steps or DDPGConfig().total_env_steps
-    env = EnvParams(cost=args.cost, n_worlds=args.worlds, tracking_weight=args.tracking_weight)
-    cfg = DDPGConfig(seed=args.seed, env=env, head=args.head,
-                     total_env_steps=steps, threads=args.threads,
-                     learning_starts=min(DDPGConfig().learning_starts, steps // 4))
+    base = recipe(args.recipe)
+    steps = args.steps or base.total_env_steps
+    env = replace(base.env, cost=args.cost, n_worlds=args.worlds, tracking_weight=args.tracking_weight)
+    cfg = replace(base, seed=args.seed, env=env, head=args.head, total_env_steps=steps, threads=args.threads,
+                  learning_starts=min(base.learning_starts, steps // 4), actor_starts=min(base.actor_starts, steps // 2))
     summary = train(cfg, out, world_params(args.params), command=" ".join(["formation-control", *sys.argv[1:]]))
     print(json.dumps({k: summary[k] for k in ("wall_s", "updates", "episodes", "transitions", "export_max_abs_diff")}))
     print(f"wrote {out}/log.csv, checkpoint.pt, actor.onnx, policy.json, config.json")
@@ -172,8 +201,10 @@ def build_parser() -> argparse.ArgumentParser:
     ev = sub.add_parser("evaluate", help="run methods on the same worlds and report the paper's metrics")
     ev.add_argument("--methods", default=",".join(METHODS),
                     help=f"comma-separated methods or model directories (default: {','.join(METHODS)})")
-    ev.add_argument("--protocol", choices=("paper", "custom"), default="custom",
-                    help="'paper' = 100 episodes x 2500 steps, seeds 0..99 (paper-notes §7); default custom")
+    ev.add_argument("--protocol", choices=("paper", "robustness", "custom"), default="custom",
+                    help="'paper' = 100 episodes x 2500 steps, seeds 0..99 (paper-notes §7); 'robustness' = 50 episodes "
+                         "x 2500 steps, seeds 0..49, in each cell of noise x density (docs/RESULTS.md); default custom")
+    ev.add_argument("--cells", help="robustness protocol: only these cells, comma-separated (default: all seven)")
     ev.add_argument("--episodes", type=int, help="episodes per method (custom default 10)")
     ev.add_argument("--steps", type=int, help="steps per episode (custom default 500)")
     ev.add_argument("--seed0", type=int, help="first world seed; episodes use seed0..seed0+N-1 (default 0)")
@@ -200,7 +231,11 @@ def build_parser() -> argparse.ArgumentParser:
     tr.add_argument("--out", required=True, help="run directory: log.csv, checkpoint.pt, actor.onnx, policy.json, config.json")
     tr.add_argument("--steps", type=int, help=f"vector env steps (default {DDPGConfig().total_env_steps})")
     tr.add_argument("--worlds", type=int, default=16, help="worlds stepped together (default 16)")
-    tr.add_argument("--head", choices=("softmax", "tanh"), default=DDPGConfig().head, help="actor head: tanh (default) or softmax (the paper)")
+    tr.add_argument("--recipe", choices=RECIPES, default="robust",
+                    help="robust (default: residual on stream-controller, randomised noise and density, contact cost) "
+                         "or paper (the actor alone, the paper's reward and world); docs/TRAINING.md")
+    tr.add_argument("--head", choices=("softmax", "tanh"), default=DDPGConfig().head,
+                    help="actor head: tanh (default) or softmax (the paper; needs --recipe paper)")
     tr.add_argument("--tracking-weight", type=float, default=EnvParams().tracking_weight,
                     help=f"Q_e = w I in the tracking cost (default {EnvParams().tracking_weight})")
     tr.add_argument("--threads", type=int, default=1, help="torch and numba threads (default 1; see bench/bench_train.py)")

@@ -55,5 +55,6 @@ def controller_factory(name: str, params: WorldParams, model_dir: str | Path | N
         path = model_dir or (shipped_model_dir(name) if name.startswith(POLICY_PREFIX) else name)
         policy = OnnxPolicy(path, params.a_max_mps2, params.beta_max_radps2)
         return lambda world: PolicyController(Observer(params, world.slots_m, world.geom.angles_rad, backend=backend,
-                                                       formation_slots_m=world.formation_slots_m), policy)
+                                                       formation_slots_m=world.formation_slots_m,
+                                                       base=policy.base is not None), policy)
     raise ValueError(f"unknown method '{name}' (choose from {', '.join(METHODS)}, or a model directory)")

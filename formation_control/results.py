@@ -7,6 +7,7 @@ from pathlib import Path
 from formation_control.policy.models import POLICY_METHODS, shipped_model_dir
 from formation_control.policy.onnx_policy import ModelError
 from formation_control.rollout import Recording
+from formation_control.robustness import existing_section
 from sim_world.metrics import METRIC_KEYS
 
 GIF_STEPS = 1000  # each GIF shows the first 100 s of the figures' world
@@ -45,26 +46,31 @@ def write_figures(img_dir: Path, recordings: dict[str, Recording], dt_s: float, 
     return figures
 
 
+ISSUE12_STREAM = (1.10, 0.40)  # the stream policy's paper-protocol targets of issue 12: tracking [m], collision [%]
+
+
 def target_lines(methods: dict[str, dict[str, float]]) -> list[str]:
     """The issues' targets, each marked met or not met from the table: the paper's stream row for
-    the stream policy and for ``stream-controller`` (the floor), and the stream policy against
-    the APF policies and that floor."""
+    the stream policy and for ``stream-controller`` (the floor); issue 12's bounds for the stream
+    policy, and the stream policy against the APF policies (collision rate) and that floor."""
     te, cr = "tracking_error_m", "collision_rate_pct"
     paper = [(f"tracking error <= {PAPER_STREAM[0]} m (paper)", te, PAPER_STREAM[0]),
              (f"collision rate <= {PAPER_STREAM[1]} % (paper)", cr, PAPER_STREAM[1])]
+    issue = [(f"tracking error <= {ISSUE12_STREAM[0]} m (issue 12)", te, ISSUE12_STREAM[0]),
+             (f"collision rate <= {ISSUE12_STREAM[1]} % (issue 12)", cr, ISSUE12_STREAM[1])]
     lines: list[str] = []
-    for subject, rivals in (("ddpg-stream", ("ddpg-apf-risk", "ddpg-apf-stop", "stream-controller")),
-                            ("stream-controller", ())):
+    for subject, bounds, rivals in (("ddpg-stream", paper + issue, ("ddpg-apf-risk", "ddpg-apf-stop", "stream-controller")),
+                                    ("stream-controller", paper, ())):
         if subject not in methods:
             continue
         ours = methods[subject]
-        checks = [(text, ours[key] <= bound) for text, key, bound in paper]
+        checks = [(text, ours[key] <= bound) for text, key, bound in bounds]
         for other in rivals:
             if other in methods:
-                checks.append((f"beats `{other}` on tracking error ({ours[te]:.4f} vs {methods[other][te]:.4f} m)",
-                               ours[te] < methods[other][te]))
                 checks.append((f"beats `{other}` on collision rate ({ours[cr]:.4f} vs {methods[other][cr]:.4f} %)",
                                ours[cr] < methods[other][cr]))
+                checks.append((f"beats `{other}` on tracking error ({ours[te]:.4f} vs {methods[other][te]:.4f} m)",
+                               ours[te] < methods[other][te]))
         lines += ["", f"## Targets for `{subject}`", "", *[f"- {'met' if ok else 'NOT met'}: {text}" for text, ok in checks]]
     return lines
 
@@ -104,5 +110,8 @@ def write_results_md(path: Path, report: dict, command: str, figures: dict[str, 
         lines += ["", f"## Trajectories in world seed {proto['seed0']} (first {GIF_STEPS // 10} s)", "",
                   "| " + " | ".join(m for m, _ in gifs) + " |", "| " + " | ".join("---" for _ in gifs) + " |",
                   "| " + " | ".join(f"![{m}]({v})" for m, v in gifs) + " |"]
+    kept = existing_section(path.read_text()) if path.is_file() else ""  # the robustness protocol's section
+    if kept:
+        lines += ["", kept]
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text("\n".join(lines) + "\n")

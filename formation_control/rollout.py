@@ -53,7 +53,7 @@ def run_episodes(
     for _ in range(steps):
         contact = world.step(controller.act(m))
         err = np.linalg.norm(world.tracking_error(), axis=-1)  # (W, F)
-        metrics.add(err, contact)
+        metrics.add(err, world.obstacle_contact, world.pair_contact, world.clearance_m())
         if rec is not None:
             rec.capture(world, record_world)
             rec.contact.append(contact[record_world].copy())

@@ -16,8 +16,9 @@ def _unit_away(diff: np.ndarray, dist: np.ndarray, fallback: np.ndarray) -> np.n
 
 def resolve_contacts(
     state: np.ndarray, obs_centre_m: np.ndarray, obs_radius_m: np.ndarray, body_radius_m: float,
-) -> np.ndarray:
-    """In place on ``state`` (W, F, 5); returns the contact flags (W, F) bool.
+) -> tuple[np.ndarray, np.ndarray]:
+    """In place on ``state`` (W, F, 5); returns the contact flags (W, F) bool with an obstacle
+    and with another follower (the metrics count both; a follower in either is in contact).
 
     ``obs_centre_m`` (W, O, 2), ``obs_radius_m`` (W, O) (0 = absent).
     """
@@ -37,7 +38,18 @@ def resolve_contacts(
     hit_pair = (dist < 2.0 * body_radius_m) & ~np.eye(n, dtype=bool)
     normal = _unit_away(diff, dist, backward[:, :, None, :])
     pos += np.sum(np.where(hit_pair[..., None], 0.5 * normal * (2.0 * body_radius_m - dist)[..., None], 0.0), axis=2)
-    contact = hit_obs.any(axis=2) | hit_pair.any(axis=2)
+    obstacle, pair = hit_obs.any(axis=2), hit_pair.any(axis=2)
     state[..., X], state[..., Y] = pos[..., 0], pos[..., 1]
-    state[..., V] = np.where(contact, 0.0, state[..., V])
-    return contact
+    state[..., V] = np.where(obstacle | pair, 0.0, state[..., V])
+    return obstacle, pair
+
+
+def obstacle_clearance(pos_m: np.ndarray, obs_centre_m: np.ndarray, obs_radius_m: np.ndarray,
+                       body_radius_m: float) -> np.ndarray:
+    """Distance from each footprint to the nearest obstacle surface (W, F); +inf without obstacles.
+
+    ``pos_m`` (W, F, 2), ``obs_centre_m`` (W, O, 2), ``obs_radius_m`` (W, O) (0 = absent)."""
+    diff = pos_m[:, :, None, :] - obs_centre_m[:, None, :, :]  # (W, F, O, 2)
+    gap = np.hypot(diff[..., 0], diff[..., 1]) - obs_radius_m[:, None, :] - body_radius_m  # (W, F, O)
+    gap = np.where(obs_radius_m[:, None, :] > 0.0, gap, np.inf)
+    return gap.min(axis=2, initial=np.inf)

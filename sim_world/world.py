@@ -13,7 +13,7 @@ import numpy as np
 from sim_world import lidar, scenario
 from sim_world.beams import BeamGeometry
 from sim_world.dynamics import ALPHA, X, Y, apply_limits, clip_inputs, process_noise, unicycle_step
-from sim_world.contact import resolve_contacts
+from sim_world.contact import obstacle_clearance, resolve_contacts
 from sim_world.navigator import NavigatorPlan
 from sim_world.params import WorldParams
 from sim_world.rng import BlockNormal, NormalPool, world_generators
@@ -57,7 +57,9 @@ class World:
         for w, rng in enumerate(self._scenario_rng):
             self.obs_centre_m[w], self.obs_radius_m[w] = scenario.sample_obstacles(
                 p, rng, self.nav_state[w, :2], self.slots_m + self.nav_state[w, :2])
-        self.contact = np.zeros((W, F), dtype=bool)  # (W, F)
+        self.contact = np.zeros((W, F), dtype=bool)  # (W, F) with an obstacle or another follower
+        self.obstacle_contact = np.zeros((W, F), dtype=bool)  # (W, F)
+        self.pair_contact = np.zeros((W, F), dtype=bool)  # (W, F)
 
     def step(self, accel: np.ndarray, nav_state: np.ndarray | None = None) -> np.ndarray:
         """Advance one dt with follower inputs ``accel`` (W, F, 2) = [a, beta]; returns contacts (W, F).
@@ -74,7 +76,9 @@ class World:
         if nav_state is None:
             nav_state = np.stack([nav.step() for nav in self._navigators])
         self.nav_state = np.asarray(nav_state, dtype=np.float64).copy()
-        self.contact = resolve_contacts(self.state, self.obs_centre_m, self.obs_radius_m, p.body_radius_m)
+        self.obstacle_contact, self.pair_contact = resolve_contacts(self.state, self.obs_centre_m, self.obs_radius_m,
+                                                                    p.body_radius_m)
+        self.contact = self.obstacle_contact | self.pair_contact
         out = scenario.outside_square(self.obs_centre_m, self.obs_radius_m, self.nav_state[:, :2], p.area_half_width_m)
         for w, o in zip(*np.nonzero(out)):
             self.obs_centre_m[w, o], self.obs_radius_m[w, o] = scenario.respawn_obstacle(
@@ -90,6 +94,10 @@ class World:
     def tracking_error(self) -> np.ndarray:
         """True e_i = p_i - p_0 - eta_i (eq. 6): (W, F, 2)."""
         return self.state[..., [X, Y]] - self.nav_state[:, None, [X, Y]] - self.slots_m[None]
+
+    def clearance_m(self) -> np.ndarray:
+        """Distance from every footprint to the nearest obstacle surface (W, F), +inf without obstacles."""
+        return obstacle_clearance(self.state[..., :2], self.obs_centre_m, self.obs_radius_m, self.params.body_radius_m)
 
     def agent_positions(self) -> np.ndarray:
         """(W, F + 1, 2), navigator first."""

@@ -1,6 +1,6 @@
 """The fixed-width observation of eq. (10), one layout for training, evaluation and the node.
 
-Layout version 3 (``OBS_LAYOUT_VERSION``; width 6 + 2K + 12 + 6 + 4 with K nearest neighbours):
+Layout version 3 (``OBS_LAYOUT_VERSION``; width 6 + 2K + 12 + 6 + 4 with K nearest neighbours, + 2 with a base):
 
 | block | entries | absent default |
 | --- | --- | --- |
@@ -10,6 +10,7 @@ Layout version 3 (``OBS_LAYOUT_VERSION``; width 6 + 2K + 12 + 6 + 4 with K neare
 | P_sensor | per side (LHS, RHS) x (start, m, end) x (range [m], angle [rad]) | (detect range, 0) |
 | o_cyl | per side x (x_cyl, y_cyl, r) [m] in the robot frame | (0, 0, 0) |
 | stream | per side x (avoid flag, c - c_desired) | (0, 0) |
+| base | only for a residual policy: the base controller's action (a / a_max, beta / beta_max) | - |
 
 Version 1 gave e in the world frame beside (cos alpha, sin alpha); version 2 gave the same
 information (e, alpha) without the world's rotation, which the policy then need not learn, and
@@ -18,7 +19,9 @@ measurements). Version 3 clips the norm of e (the direction is kept): a follower
 fallen far behind needs only the direction to its slot, and a policy never sees an error larger
 than those it was trained on (version 2 policies, fed 5-10 m errors they had never met, could
 lock into turning on the spot and lose the formation for good). The stream block is an
-addition to eq. (10): the avoidance cost depends on it, so the policy is given it.
+addition to eq. (10): the avoidance cost depends on it, so the policy is given it. The base
+block is optional within version 3: a residual policy (docs/TRAINING.md) declares its base
+controller in policy.json, and its observation ends with that controller's normalised action.
 """
 from __future__ import annotations
 
@@ -30,13 +33,14 @@ OBS_LAYOUT_VERSION = 3
 E_OBS_MAX_M = 3.0  # norm clip of e in the observation; training starts followers up to this far off (EnvParams)
 
 
-def obs_layout(n_neighbours: int) -> list[tuple[str, int]]:
-    """(block name, width) in order."""
-    return [("e", 2), ("own", 4), ("neighbours", 2 * n_neighbours), ("sensor", 12), ("cylinders", 6), ("stream", 4)]
+def obs_layout(n_neighbours: int, base: bool = False) -> list[tuple[str, int]]:
+    """(block name, width) in order; ``base``: with the residual policy's base action."""
+    blocks = [("e", 2), ("own", 4), ("neighbours", 2 * n_neighbours), ("sensor", 12), ("cylinders", 6), ("stream", 4)]
+    return blocks + [("base", 2)] if base else blocks
 
 
-def obs_width(n_neighbours: int) -> int:
-    return sum(n for _, n in obs_layout(n_neighbours))
+def obs_width(n_neighbours: int, base: bool = False) -> int:
+    return sum(n for _, n in obs_layout(n_neighbours, base))
 
 
 def nearest_neighbours(range_m: np.ndarray, bearing_rad: np.ndarray, in_range: np.ndarray, k: int,

@@ -33,11 +33,11 @@ from sim_world.sensing import Measurements
 @dataclass(frozen=True)
 class StreamControllerParams:
     risk_distance_m: float = spec(
-        1.0, "The controller's d_risk and detection range [m] (the policies' observation keeps the paper's 0.7 m)",
+        2.0, "The controller's d_risk and detection range [m] (the policies' observation keeps the paper's 0.7 m)",
         0.0, 10.0)
     k_stream: float = spec(1.0, "Heading offset per unit of stream value short of c_bound [rad/(m^2/s)]", 0.0, 100.0)
     max_offset_rad: float = spec(1.5, "Largest heading offset from the tracking direction while avoiding [rad]", 0.0, 3.2)
-    stop_margin_m: float = spec(0.2, "Braking target: distance kept from the nearest return ahead [m]", 0.0, 10.0)
+    stop_margin_m: float = spec(0.35, "Braking target: distance kept from the nearest return ahead [m]", 0.0, 10.0)
     min_avoid_speed_mps: float = spec(0.05, "Speed kept while avoiding, so the robot can get round [m/s]", 0.0, 10.0)
     brake_cone_deg: float = spec(20.0, "Returns within +/- this angle of the commanded heading cap the speed [deg]",
                                  0.0, 180.0)

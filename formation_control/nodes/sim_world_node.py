@@ -3,7 +3,8 @@
 Per follower i under ``robot_<i>/``: ``scan`` (LaserScan, sensor-data QoS), ``odom``
 (Odometry), ``relative_agents`` (MarkerArray, one marker per other agent, id = agent index);
 ``/navigator/antenna`` (what agent 0's antenna array measures), ``/world/markers``,
-``/world/contacts`` and ``/clock``. Reads ``robot_<i>/cmd_accel`` (or ``cmd_vel``) and
+``/world/contacts`` (per follower: 0 free, bit 1 touching an obstacle, bit 2 another follower)
+and ``/clock``. Reads ``robot_<i>/cmd_accel`` (or ``cmd_vel``) and
 ``/navigator/odom``. Lockstep: step k+1 starts when every command stamped t_k and the
 navigator's state for t_{k+1} arrived, or the deadline passed (counted as a miss).
 """
@@ -23,6 +24,7 @@ from visualization_msgs.msg import Marker, MarkerArray
 
 from formation_control.node_params import SimNodeParams
 from formation_control.nodes.runner import LATCHED, RELIABLE, run_node
+from sim_world.metrics import CONTACT_OBSTACLE, CONTACT_PAIR
 from formation_control.ros_conversions import (
     bearings_to_markers,
     odometry_to_state,
@@ -140,7 +142,8 @@ class SimWorldNode(Node):
         self.k += 1
         self._got[:] = False
         self._nav_next = None
-        self.pub_contacts.publish(UInt8MultiArray(data=contact[0].astype(np.uint8).tolist()))
+        kinds = self.world.obstacle_contact[0] * CONTACT_OBSTACLE + self.world.pair_contact[0] * CONTACT_PAIR
+        self.pub_contacts.publish(UInt8MultiArray(data=kinds.astype(np.uint8).tolist()))
         if self.k % 100 == 0:
             self.get_logger().info(f"step {self.k} done")
         if self.p.steps and self.k >= self.p.steps:

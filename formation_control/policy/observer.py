@@ -3,7 +3,8 @@
 One class for the training environment, the evaluation and the follower node, so the three
 can never build different observations. The state carried from step to step: the stream
 avoidance (avoid flags, cylinders, c_desired), the dead-reckoned tracking error and the
-navigator velocity estimate (both from ``TrackingController``).
+navigator velocity estimate (both from ``TrackingController``), and for a residual policy the
+base controller (``stream-controller``) whose action ends the observation.
 """
 from __future__ import annotations
 
@@ -15,6 +16,7 @@ from formation_control.avoidance.cylinder import Cylinders
 from formation_control.avoidance.observation import build_observation, nearest_neighbours
 from formation_control.avoidance.params import AvoidanceParams
 from formation_control.avoidance.stream import StreamAvoidance
+from formation_control.controllers.stream import StreamController
 from formation_control.controllers.tracking import TrackingController, TrackingParams
 from sim_world.params import WorldParams
 from sim_world.sensing import Measurements
@@ -32,22 +34,29 @@ class Observation:
     c: np.ndarray  # (W, F, 2) stream value per side
     c_desired: np.ndarray  # (W, F, 2)
     avoid: np.ndarray  # (W, F, 2) bool
+    base_n: np.ndarray | None = None  # (W, F, 2) the base controller's normalised action, residual policies only
 
 
 class Observer:
     def __init__(self, world: WorldParams, slots_m: np.ndarray, angles_rad: np.ndarray,
                  avoidance: AvoidanceParams | None = None, tracking: TrackingParams | None = None,
                  n_neighbours: int = N_NEIGHBOURS, backend: str = "numba",
-                 formation_slots_m: np.ndarray | None = None) -> None:
+                 formation_slots_m: np.ndarray | None = None, base: bool = False) -> None:
+        """``base``: also run ``stream-controller`` and append its normalised action (residual policies)."""
         self.world = world
         self.avoidance_params = avoidance or AvoidanceParams()
         self.tracking = TrackingController(world, slots_m, tracking, formation_slots_m)
         self.avoidance = StreamAvoidance(self.avoidance_params, angles_rad, backend)
         self.n_neighbours = n_neighbours
+        self.base = (StreamController(world, slots_m, angles_rad, backend=backend, formation_slots_m=formation_slots_m)
+                     if base else None)
+        self._limits = np.array([world.a_max_mps2, world.beta_max_radps2])
 
     def reset(self) -> None:
         self.tracking.reset()
         self.avoidance.reset()
+        if self.base is not None:
+            self.base.reset()
 
     def observe(self, m: Measurements) -> Observation:
         e = self.tracking.estimate_error(m)
@@ -57,4 +66,8 @@ class Observer:
         obs = build_observation(e, self.tracking.nav_velocity.estimate_mps, m.heading_rad, m.speed_mps,
                                 m.yaw_rate_radps, nb, cyl, av.avoid, c - av.c_desired,
                                 self.avoidance_params.detect_range_m)
-        return Observation(obs, e, cyl, c, av.c_desired, av.avoid)
+        if self.base is None:
+            return Observation(obs, e, cyl, c, av.c_desired, av.avoid)
+        base_n = np.clip(self.base.act(m) / self._limits, -1.0, 1.0)
+        obs = np.concatenate([obs, base_n.astype(np.float32)], axis=-1)
+        return Observation(obs, e, cyl, c, av.c_desired, av.avoid, base_n)

@@ -16,6 +16,7 @@ from formation_control.avoidance.observation import OBS_LAYOUT_VERSION, obs_widt
 
 POLICY_FORMAT = "formation_control.policy/1"
 MODEL_FILE, CONFIG_FILE = "actor.onnx", "policy.json"
+BASE_CONTROLLER = "stream-controller"  # the one base a residual policy may name (observation.base)
 
 
 class ModelError(ValueError):
@@ -40,8 +41,12 @@ def check_compatible(config: dict, a_max_mps2: float, beta_max_radps2: float) ->
     obs = config["observation"]
     if obs["layout_version"] != OBS_LAYOUT_VERSION:
         raise ModelError(f"model observation layout v{obs['layout_version']}, this code builds v{OBS_LAYOUT_VERSION}")
-    if obs["width"] != obs_width(obs["n_neighbours"]):
-        raise ModelError(f"model observation width {obs['width']} != {obs_width(obs['n_neighbours'])} of layout v{OBS_LAYOUT_VERSION}")
+    base = obs.get("base")
+    if base not in (None, BASE_CONTROLLER):
+        raise ModelError(f"model's base controller '{base}' is not '{BASE_CONTROLLER}'")
+    width = obs_width(obs["n_neighbours"], base is not None)
+    if obs["width"] != width:
+        raise ModelError(f"model observation width {obs['width']} != {width} of layout v{OBS_LAYOUT_VERSION}")
     act = config["action"]
     for name, ours in (("a_max_mps2", a_max_mps2), ("beta_max_radps2", beta_max_radps2)):
         if not math.isclose(act[name], ours, rel_tol=1e-6):
@@ -71,6 +76,7 @@ class OnnxPolicy:
             raise ModelError(f"{path} takes {inp.shape[-1]} inputs, its config says {width}")
         self.input_name = inp.name
         self.width = width
+        self.base: str | None = self.config["observation"].get("base")  # a residual policy's base controller
 
     def __call__(self, obs: np.ndarray) -> np.ndarray:
         flat = np.ascontiguousarray(obs.reshape(-1, self.width), dtype=np.float32)

@@ -5,8 +5,9 @@ batch 1024, 250-step episodes. Everything else the paper leaves open is decided 
 """
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 
+from formation_control.profiles import parse_cell
 from formation_control.training.env import EnvParams
 from sim_world.params import spec
 
@@ -15,9 +16,11 @@ from sim_world.params import spec
 class DDPGConfig:
     seed: int = spec(0, "Seed of the worlds, the networks, the noise and the sampling", 0, 2**31 - 1)
     env: EnvParams = field(default_factory=EnvParams)
-    total_env_steps: int = spec(80_000, "Vector steps (each = n_worlds x n_followers transitions)", 1, 10**9)
+    total_env_steps: int = spec(40_000, "Vector steps (each = n_worlds x n_followers transitions)", 1, 10**9)
     hidden: tuple = spec((64, 128, 128), "Hidden layers of actor and critic (paper)")
     head: str = spec("tanh", "Actor head: tanh (default; see docs/TRAINING.md for the measured comparison) or softmax (the paper)")
+    residual_scale: float = spec(0.5, "Residual policy: action = clip(stream-controller's + scale * tanh(z)), normalised; "
+                                 "0 = the actor alone (the paper)", 0.0, 2.0)
     actor_lr: float = spec(1e-4, "Actor learning rate, Adam (paper)", 0.0, 1.0)
     critic_lr: float = spec(1e-3, "Critic learning rate, Adam (paper)", 0.0, 1.0)
     batch_size: int = spec(1024, "Minibatch of follower transitions (paper)", 1, 10**6)
@@ -25,15 +28,45 @@ class DDPGConfig:
     tau: float = spec(0.005, "Polyak factor of the target networks", 0.0, 1.0)
     buffer_size: int = spec(1_000_000, "Replay capacity in follower transitions", 1, 10**8)
     learning_starts: int = spec(1_000, "Vector steps of random actions before learning", 0, 10**9)
+    actor_starts: int = spec(3_500, "Vector steps before the actor is first updated (the critic learns alone before)",
+                             0, 10**9)
+    residual_penalty: float = spec(0.1, "Actor loss + this x mean squared residual tanh(z): stay near the base "
+                                   "controller unless the critic clearly prefers otherwise", 0.0, 1e6)
     updates_per_step: int = spec(1, "Gradient updates per vector step", 1, 1000)
-    exploration_std: float = spec(0.2, "Std of the Gaussian noise on the normalised action", 0.0, 10.0)
+    exploration_std: float = spec(0.1, "Std of the Gaussian noise on the normalised action (paper recipe: 0.2)", 0.0, 10.0)
     grad_clip: float = spec(10.0, "Max gradient norm of either network", 0.0, 1e6)
     threads: int = spec(1, "torch and numba threads", 1, 256)
     val_every_episodes: int = spec(10, "Validate the actor (no noise) every this many episodes", 1, 10**6)
-    val_worlds: int = spec(16, "Validation worlds (seeds 900000 + w, the same every time)", 1, 4096)
-    val_steps: int = spec(2500, "Steps of each validation episode (the evaluation's length)", 1, 100000)
+    val_worlds: int = spec(16, "Validation worlds per profile (seeds 900000 + w, the same every time)", 1, 4096)
+    val_profiles: tuple = spec(("noiseless/dense", "low/paper", "paper/paper"),
+                               "Validation profiles 'noise/density' (formation_control/profiles.py); the score is their mean")
+    val_steps: int = spec(1000, "Steps of each validation episode", 1, 100000)
     log_every_episodes: int = spec(1, "CSV row every this many episodes", 1, 10**6)
     checkpoint_every_episodes: int = spec(20, "Checkpoint every this many episodes", 1, 10**6)
 
+    def __post_init__(self) -> None:
+        if (self.residual_scale > 0.0) != self.env.base:
+            raise ValueError("a residual actor (residual_scale > 0) and the base block in the observation (env.base) "
+                             "go together")
+        for cell in self.val_profiles:
+            parse_cell(cell)
+
     def to_dict(self) -> dict:
         return asdict(self)
+
+
+RECIPES = ("robust", "paper")
+
+
+def recipe(name: str, cfg: DDPGConfig | None = None) -> DDPGConfig:
+    """``robust`` (the defaults: residual on stream-controller, randomised noise and density, contact
+    cost, validation over three profiles) or ``paper`` (the actor alone on the paper's reward,
+    in the paper's world, validated there)."""
+    cfg = cfg or DDPGConfig()
+    if name == "robust":
+        return cfg
+    if name == "paper":
+        env = replace(cfg.env, contact_cost=0.0, randomise=False, base=False)
+        return replace(cfg, env=env, residual_scale=0.0, residual_penalty=0.0, actor_starts=0, exploration_std=0.2,
+                       val_profiles=("paper/paper",))
+    raise ValueError(f"recipe must be one of {', '.join(RECIPES)}, got '{name}'")

@@ -1,9 +1,12 @@
 """The vectorised training environment: W worlds x F followers, one shared-policy agent per follower.
 
 numpy only (no torch, no ROS). Actions are the paper's inputs [a m/s^2, beta rad/s^2] per
-follower; each follower's reward is -(tracking cost eq. 7 + the chosen avoidance cost), both
-at the state the action led to, times ``reward_scale`` (a positive scale leaves the optimal
-policy unchanged and keeps the critic's targets near 1).
+follower; each follower's reward is -(tracking cost eq. 7 + the chosen avoidance cost +
+``contact_cost`` while in contact), all at the state the action led to, times ``reward_scale``
+(a positive scale leaves the optimal policy unchanged and keeps the critic's targets near 1).
+With ``randomise``, each episode draws its noise profile and obstacle density
+(``formation_control/profiles.py``) from the episode's own seed: the policy meets every world
+of the robustness protocol in training, on other seeds.
 
 Episodes: every world is truncated after ``episode_steps`` (the paper's 250) and all worlds
 restart together. The task has no terminal state (a collision does not end an episode, as
@@ -22,6 +25,7 @@ import numpy as np
 from formation_control.avoidance.costs import COSTS, apf_cost, exponential_cost, stream_cost, tracking_cost
 from formation_control.avoidance.observation import E_OBS_MAX_M, obs_width
 from formation_control.policy.observer import N_NEIGHBOURS, Observation, Observer
+from formation_control.profiles import DENSITIES, NOISE_PROFILES, with_profile
 from sim_world.dynamics import ALPHA
 from sim_world.params import WorldParams, spec
 from sim_world.world import World
@@ -42,6 +46,11 @@ class EnvParams:
     apf_gain: float = spec(1.0, "Gain of the APF cost", 0.0, 1e6)
     exp_gain: float = spec(1.0, "Gain of the exponential cost", 0.0, 1e6)
     exp_scale_m: float = spec(0.2, "Length scale of the exponential cost [m]", 1e-6, 100.0)
+    contact_cost: float = spec(100.0, "Cost of each follower-step in contact, added to the paper's (0 = the paper's reward)",
+                               0.0, 1e6)
+    randomise: bool = spec(True, "Draw each training episode's noise profile and obstacle density (False = the world "
+                           "as given, the paper's)")
+    base: bool = spec(True, "Observe the base controller's action (stream-controller), for a residual policy")
 
     def __post_init__(self) -> None:
         if self.cost not in COSTS:
@@ -74,9 +83,10 @@ class FormationVecEnv:
     def __init__(self, world: WorldParams, env: EnvParams, seed: int, validation: bool = False) -> None:
         self.world_params, self.env, self.seed, self.validation = world, env, seed, validation
         self.n_worlds, self.n_followers = env.n_worlds, world.n_followers
-        self.obs_width = obs_width(N_NEIGHBOURS)
+        self.obs_width = obs_width(N_NEIGHBOURS, env.base)
         self.episode = -1
         self._jitter_rng = np.random.default_rng([seed, 7])
+        self.profile = ("", "")  # the episode's (noise, density), when randomised
         self.world: World | None = None
         self.observer: Observer | None = None
 
@@ -84,7 +94,12 @@ class FormationVecEnv:
         self.episode += 1
         seeds = (range(VALIDATION_SEED0, VALIDATION_SEED0 + self.n_worlds) if self.validation
                  else train_world_seeds(self.seed, self.episode, self.n_worlds))
-        self.world = World(self.world_params, seeds)
+        params = self.world_params
+        if self.env.randomise and not self.validation:
+            profile_rng = np.random.default_rng([self.seed, 8, self.episode])
+            self.profile = (str(profile_rng.choice(list(NOISE_PROFILES))), str(profile_rng.choice(list(DENSITIES))))
+            params = with_profile(params, *self.profile)
+        self.world = World(params, seeds)
         w = self.world
         if not self.validation:
             shape = (self.n_worlds, self.n_followers)
@@ -94,7 +109,7 @@ class FormationVecEnv:
             w.state[..., 1] += r * np.sin(phi)
             w.state[..., ALPHA] += np.deg2rad(self.env.start_heading_jitter_deg) * self._jitter_rng.uniform(-1, 1, shape)
         if self.observer is None:
-            self.observer = Observer(self.world_params, w.slots_m, w.geom.angles_rad)
+            self.observer = Observer(self.world_params, w.slots_m, w.geom.angles_rad, base=self.env.base)
         self.observer.reset()
         self.steps = 0
         return self.observer.observe(w.measure()).obs
@@ -106,7 +121,8 @@ class FormationVecEnv:
         ob = self.observer.observe(m)
         e_true = w.tracking_error()  # (W, F, 2) the evaluation's e, from the simulator
         q = self.env.tracking_weight
-        cost = tracking_cost(e_true, (q, q)) + avoidance_cost(self.env, self.world_params, ob, m.scan_m, self.observer)
+        cost = (tracking_cost(e_true, (q, q)) + avoidance_cost(self.env, self.world_params, ob, m.scan_m, self.observer)
+                + self.env.contact_cost * contact)
         reward = -self.env.reward_scale * cost
         self.steps += 1
         shape = (self.n_worlds, self.n_followers)

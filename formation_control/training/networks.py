@@ -5,6 +5,9 @@ The actor outputs a normalised action in [-1, 1]^2, (a / a_max, beta / beta_max)
   The paper maps a = u0 and beta = u1 - u2 "to a proper value"; centring a makes braking
   reachable. The simplex couples the two: |beta_n| <= (1 - a_n) / 2.
 - ``tanh`` head: (a_n, beta_n) = tanh(z), z in R^2.
+A residual actor (``residual_scale`` s > 0, tanh head) outputs clip(b + s tanh(z), -1, 1), b the
+base controller's normalised action (the observation's last two entries); its last layer starts
+at zero, so before training it acts exactly as the base controller.
 ``ScaledActor`` multiplies by the limits; that is the graph exported to ONNX.
 """
 from __future__ import annotations
@@ -25,19 +28,32 @@ def mlp(n_in: int, hidden: tuple[int, ...], n_out: int) -> nn.Sequential:
 
 
 class Actor(nn.Module):
-    def __init__(self, obs_width: int, hidden: tuple[int, ...], head: str) -> None:
+    def __init__(self, obs_width: int, hidden: tuple[int, ...], head: str, residual_scale: float = 0.0) -> None:
         super().__init__()
         if head not in HEADS:
             raise ValueError(f"head must be one of {', '.join(HEADS)}, got '{head}'")
-        self.head = head
+        if residual_scale > 0.0 and head != "tanh":
+            raise ValueError("a residual actor needs the tanh head (its zero output is the base action)")
+        self.head, self.residual_scale = head, float(residual_scale)
         self.net = mlp(obs_width, hidden, 3 if head == "softmax" else 2)
+        if self.residual_scale > 0.0:
+            nn.init.zeros_(self.net[-1].weight)
+            nn.init.zeros_(self.net[-1].bias)
 
     def forward(self, obs: torch.Tensor) -> torch.Tensor:
+        return self.act_and_residual(obs)[0]
+
+    def act_and_residual(self, obs: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """The normalised action and, for a residual actor, tanh(z) (else zeros)."""
         z = self.net(obs)
         if self.head == "tanh":
-            return torch.tanh(z)
+            r = torch.tanh(z)
+            if self.residual_scale > 0.0:
+                return torch.clamp(obs[..., -2:] + self.residual_scale * r, -1.0, 1.0), r
+            return r, torch.zeros_like(r)
         u = torch.softmax(z, dim=-1)
-        return torch.stack([2.0 * u[..., 0] - 1.0, u[..., 1] - u[..., 2]], dim=-1)
+        a = torch.stack([2.0 * u[..., 0] - 1.0, u[..., 1] - u[..., 2]], dim=-1)
+        return a, torch.zeros_like(a)
 
 
 class Critic(nn.Module):

@@ -32,7 +32,7 @@ class FormationParallelEnv(ParallelEnv):
         from formation_control.avoidance.observation import obs_width
         from formation_control.policy.observer import N_NEIGHBOURS
 
-        return spaces.Box(-np.inf, np.inf, (obs_width(N_NEIGHBOURS),), np.float32)
+        return spaces.Box(-np.inf, np.inf, (obs_width(N_NEIGHBOURS, self.env_params.base),), np.float32)
 
     @functools.lru_cache(maxsize=None)
     def action_space(self, agent: str) -> spaces.Box:

@@ -25,6 +25,7 @@ import torch
 from torch import nn
 from tqdm import tqdm
 
+from formation_control.profiles import cell_params
 from formation_control.training.buffer import ReplayBuffer
 from formation_control.training.config import DDPGConfig
 from formation_control.training.env import FormationVecEnv
@@ -32,7 +33,7 @@ from formation_control.training.export import export_policy
 from formation_control.training.networks import Actor, Critic
 from sim_world.params import WorldParams
 
-LOG_FIELDS = ("episode", "world_episodes", "env_steps", "transitions", "updates", "wall_s", "tracking_error_m",
+LOG_FIELDS = ("episode", "profile", "world_episodes", "env_steps", "transitions", "updates", "wall_s", "tracking_error_m",
               "collision_rate_pct", "reward_mean", "critic_loss", "actor_loss", "q_mean", "val_reward",
               "val_tracking_error_m", "val_collision_rate_pct")
 
@@ -44,8 +45,11 @@ def polyak(target: nn.Module, source: nn.Module, tau: float) -> None:
 
 
 def ddpg_update(cfg: DDPGConfig, batch: tuple[np.ndarray, ...], actor: Actor, critic: Critic, actor_t: Actor,
-                critic_t: Critic, opt_a: torch.optim.Optimizer, opt_c: torch.optim.Optimizer) -> tuple[float, float, float]:
-    """One critic and one actor step on a minibatch; returns (critic loss, actor loss, mean Q)."""
+                critic_t: Critic, opt_a: torch.optim.Optimizer, opt_c: torch.optim.Optimizer,
+                update_actor: bool = True) -> tuple[float, float, float]:
+    """One critic step and (if ``update_actor``) one actor step on a minibatch; returns (critic
+    loss, actor loss, mean Q). The actor loss is -Q plus ``residual_penalty`` x the residual's
+    mean square (0 for a plain actor)."""
     obs, act, rew, next_obs, term = (torch.from_numpy(x) for x in batch)
     with torch.no_grad():
         target = rew + cfg.gamma * (1.0 - term) * critic_t(next_obs, actor_t(next_obs))
@@ -55,31 +59,35 @@ def ddpg_update(cfg: DDPGConfig, batch: tuple[np.ndarray, ...], actor: Actor, cr
     critic_loss.backward()
     nn.utils.clip_grad_norm_(critic.parameters(), cfg.grad_clip)
     opt_c.step()
-    actor_loss = -critic(obs, actor(obs)).mean()
-    opt_a.zero_grad()
-    actor_loss.backward()
-    nn.utils.clip_grad_norm_(actor.parameters(), cfg.grad_clip)
-    opt_a.step()
+    action, residual = actor.act_and_residual(obs)
+    actor_loss = -critic(obs, action).mean() + cfg.residual_penalty * residual.pow(2).sum(-1).mean()
+    if update_actor:
+        opt_a.zero_grad()
+        actor_loss.backward()
+        nn.utils.clip_grad_norm_(actor.parameters(), cfg.grad_clip)
+        opt_a.step()
+        polyak(actor_t, actor, cfg.tau)
     polyak(critic_t, critic, cfg.tau)
-    polyak(actor_t, actor, cfg.tau)
     return critic_loss.item(), actor_loss.item(), q.mean().item()
 
 
 def validate(cfg: DDPGConfig, actor: Actor, world: WorldParams) -> dict[str, float]:
-    """Mean reward, tracking error and collision rate of the noiseless actor on the validation worlds."""
+    """Mean reward, tracking error and collision rate of the noiseless actor on the validation
+    worlds, averaged over the validation profiles (each the same worlds every time)."""
     env_params = replace(cfg.env, n_worlds=cfg.val_worlds, episode_steps=cfg.val_steps)  # starts at the slots
-    env = FormationVecEnv(world, env_params, cfg.seed, validation=True)
     limits = np.array([world.a_max_mps2, world.beta_max_radps2])
-    obs = env.reset()
     reward_sum = err_sum = contact_sum = 0.0
-    for _ in range(cfg.val_steps):
-        with torch.no_grad():
-            act = actor(torch.from_numpy(obs)).numpy().astype(np.float64)
-        obs, reward, _, _, info = env.step(act * limits)
-        reward_sum += reward.mean()
-        err_sum += info["tracking_error_m"].mean()
-        contact_sum += info["contact"].mean()
-    n = cfg.val_steps
+    for cell in cfg.val_profiles:
+        env = FormationVecEnv(cell_params(world, cell), env_params, cfg.seed, validation=True)
+        obs = env.reset()
+        for _ in range(cfg.val_steps):
+            with torch.no_grad():
+                act = actor(torch.from_numpy(obs)).numpy().astype(np.float64)
+            obs, reward, _, _, info = env.step(act * limits)
+            reward_sum += reward.mean()
+            err_sum += info["tracking_error_m"].mean()
+            contact_sum += info["contact"].mean()
+    n = cfg.val_steps * len(cfg.val_profiles)
     return {"val_reward": round(reward_sum / n, 5), "val_tracking_error_m": round(err_sum / n, 5),
             "val_collision_rate_pct": round(100 * contact_sum / n, 4)}
 
@@ -97,7 +105,7 @@ def train(cfg: DDPGConfig, out: Path, world: WorldParams | None = None, command:
 
     env = FormationVecEnv(world, cfg.env, cfg.seed)
     width, shape = env.obs_width, (env.n_worlds, env.n_followers, 2)
-    actor, critic = Actor(width, cfg.hidden, cfg.head), Critic(width, cfg.hidden)
+    actor, critic = Actor(width, cfg.hidden, cfg.head, cfg.residual_scale), Critic(width, cfg.hidden)
     actor_t, critic_t = copy.deepcopy(actor), copy.deepcopy(critic)
     opt_a = torch.optim.Adam(actor.parameters(), lr=cfg.actor_lr)
     opt_c = torch.optim.Adam(critic.parameters(), lr=cfg.critic_lr)
@@ -107,15 +115,17 @@ def train(cfg: DDPGConfig, out: Path, world: WorldParams | None = None, command:
     t0 = time.perf_counter()
     updates, episode = 0, 0
     best = {"val_reward": -np.inf, "episode": 0, "actor": copy.deepcopy(actor.state_dict())}
-    ep = {"err": 0.0, "contact": 0.0, "reward": 0.0, "n": 0, "losses": []}
     with open(out / "log.csv", "w", newline="") as log_file:
         log = csv.DictWriter(log_file, LOG_FIELDS)
         log.writeheader()
         obs = env.reset()  # (W, F, D)
+        ep = {"err": 0.0, "contact": 0.0, "reward": 0.0, "n": 0, "losses": [], "profile": "/".join(env.profile)}
         bar = tqdm(range(cfg.total_env_steps), desc=f"train {cfg.env.cost}", unit="step", disable=not progress)
         for step in bar:
-            if step < cfg.learning_starts:
+            if step < cfg.learning_starts:  # random actions (a residual actor: random residuals on its base)
                 act = rng.uniform(-1.0, 1.0, shape)
+                if cfg.residual_scale > 0.0:
+                    act = np.clip(obs[..., -2:] + cfg.residual_scale * act, -1.0, 1.0)
             else:
                 with torch.no_grad():
                     act = actor(torch.from_numpy(obs)).numpy().astype(np.float64)
@@ -132,19 +142,19 @@ def train(cfg: DDPGConfig, out: Path, world: WorldParams | None = None, command:
             if step >= cfg.learning_starts:
                 for _ in range(cfg.updates_per_step):
                     ep["losses"].append(ddpg_update(cfg, buffer.sample(rng, cfg.batch_size), actor, critic,
-                                                    actor_t, critic_t, opt_a, opt_c))
+                                                    actor_t, critic_t, opt_a, opt_c, step >= cfg.actor_starts))
                     updates += 1
             if truncated.all():
                 episode += 1
                 losses = np.mean(ep["losses"], axis=0) if ep["losses"] else np.full(3, np.nan)
-                row = {"episode": episode, "world_episodes": episode * env.n_worlds, "env_steps": step + 1,
+                row = {"episode": episode, "profile": ep["profile"], "world_episodes": episode * env.n_worlds, "env_steps": step + 1,
                        "transitions": (step + 1) * env.n_worlds * env.n_followers, "updates": updates,
                        "wall_s": round(time.perf_counter() - t0, 2),
                        "tracking_error_m": round(ep["err"] / ep["n"], 5),
                        "collision_rate_pct": round(100 * ep["contact"] / ep["n"], 4),
                        "reward_mean": round(ep["reward"] / ep["n"], 5), "critic_loss": round(losses[0], 6),
                        "actor_loss": round(losses[1], 6), "q_mean": round(losses[2], 5)}
-                if episode % cfg.val_every_episodes == 0 and step >= cfg.learning_starts:
+                if episode % cfg.val_every_episodes == 0 and step >= max(cfg.learning_starts, cfg.actor_starts):
                     row.update(validate(cfg, actor, world))
                     if row["val_reward"] > best["val_reward"]:
                         best = {"val_reward": row["val_reward"], "episode": episode,
@@ -155,7 +165,7 @@ def train(cfg: DDPGConfig, out: Path, world: WorldParams | None = None, command:
                 bar.set_postfix(err=row["tracking_error_m"], coll=row["collision_rate_pct"])
                 if episode % cfg.checkpoint_every_episodes == 0:
                     save_checkpoint(out / "checkpoint.pt", actor, critic, actor_t, critic_t, opt_a, opt_c, step + 1, updates)
-                ep = {"err": 0.0, "contact": 0.0, "reward": 0.0, "n": 0, "losses": []}
+                ep = {"err": 0.0, "contact": 0.0, "reward": 0.0, "n": 0, "losses": [], "profile": "/".join(env.profile)}
         bar.close()
     wall_s = time.perf_counter() - t0
     save_checkpoint(out / "checkpoint.pt", actor, critic, actor_t, critic_t, opt_a, opt_c, cfg.total_env_steps, updates)

@@ -15,6 +15,8 @@ def test_targets_are_marked_from_the_table():
     assert "- met: tracking error <= 1.3358 m (paper)" in floor
     assert "- NOT met: collision rate <= 0.93 % (paper)" in floor
     assert "- met: beats `stream-controller` on tracking error (1.1000 vs 1.3000 m)" in lines
+    assert "- met: tracking error <= 1.1 m (issue 12)" in lines
+    assert "- NOT met: collision rate <= 0.4 % (issue 12)" in lines
     assert "- NOT met: beats `ddpg-apf-risk` on collision rate (0.9000 vs 0.5000 %)" in lines
     assert not any("ddpg-apf-stop" in line for line in lines)  # not in the table: no line
     assert target_lines({"tracking": row(1.2, 0.8)}) == []

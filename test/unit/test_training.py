@@ -14,7 +14,8 @@ from formation_control.methods import controller_factory
 from formation_control.policy.onnx_policy import ModelError, OnnxPolicy
 from formation_control.rollout import run_episodes
 from formation_control.training.buffer import ReplayBuffer
-from formation_control.training.config import DDPGConfig
+from formation_control.profiles import DENSITIES, NOISE_PROFILES
+from formation_control.training.config import DDPGConfig, recipe
 from formation_control.training.env import EnvParams, FormationVecEnv, train_world_seeds
 from formation_control.training.export import export_policy
 from formation_control.training.networks import Actor
@@ -22,8 +23,9 @@ from formation_control.training.train import train
 from sim_world.dynamics import ALPHA, wrap_angle
 from sim_world.params import WorldParams
 
-WIDTH = obs_width(3)
-TINY = DDPGConfig(total_env_steps=120, learning_starts=20, batch_size=64, buffer_size=5000,
+WIDTH = obs_width(3)  # a plain actor's observation
+RESIDUAL_WIDTH = obs_width(3, base=True)  # the default (robust) recipe's
+TINY = DDPGConfig(total_env_steps=120, learning_starts=20, actor_starts=20, batch_size=64, buffer_size=5000,
                   env=EnvParams(n_worlds=2, episode_steps=40), checkpoint_every_episodes=1, val_every_episodes=1,
                   val_worlds=2, val_steps=30)
 
@@ -70,14 +72,14 @@ def test_same_seed_same_first_updates(tmp_path):
         for key in a[net]:
             assert torch.equal(a[net][key], b[net][key]), (net, key)
     assert not torch.equal(a["actor"]["net.0.weight"], c["actor"]["net.0.weight"])
-    assert (tmp_path / "a" / "log.csv").read_text().splitlines()[1].split(",")[6:] == \
-        (tmp_path / "b" / "log.csv").read_text().splitlines()[1].split(",")[6:]
+    assert (tmp_path / "a" / "log.csv").read_text().splitlines()[1].split(",")[7:] == \
+        (tmp_path / "b" / "log.csv").read_text().splitlines()[1].split(",")[7:]
 
 
 def test_env_truncates_and_bootstraps_from_the_final_observation():
     env = FormationVecEnv(WorldParams(), EnvParams(n_worlds=2, episode_steps=5), seed=0)
     obs = env.reset()
-    assert obs.shape == (2, 4, WIDTH) and obs.dtype == np.float32
+    assert obs.shape == (2, 4, RESIDUAL_WIDTH) and obs.dtype == np.float32
     for k in range(5):
         nxt, reward, terminated, truncated, info = env.step(np.zeros((2, 4, 2)))
         assert reward.shape == (2, 4) and np.all(reward <= 0) and not terminated.any()
@@ -146,3 +148,72 @@ def test_mismatched_model_is_refused(tmp_path):
         OnnxPolicy(tmp_path, WorldParams().a_max_mps2, WorldParams().beta_max_radps2)
     with pytest.raises(ModelError, match="no policy config"):
         OnnxPolicy(tmp_path / "missing", 1.0, 1.0)
+
+
+def test_residual_actor_starts_as_its_base_controller(tmp_path):
+    """Before training, the residual policy is stream-controller exactly (through ONNX too)."""
+    actor = Actor(RESIDUAL_WIDTH, (64, 128, 128), "tanh", residual_scale=0.5)
+    diff = export_policy(actor, WorldParams(), tmp_path, {}, "test", np.random.default_rng(0))
+    assert diff < 1e-5
+    config = json.loads((tmp_path / "policy.json").read_text())
+    assert config["observation"]["base"] == "stream-controller" and config["observation"]["width"] == RESIDUAL_WIDTH
+    params = WorldParams(noise_scale=0.0, lidar_noise_std_m=0.0)
+    ours, _ = run_episodes(params, controller_factory(str(tmp_path), params), [3, 4], 150)
+    base, _ = run_episodes(params, controller_factory("stream-controller", params), [3, 4], 150)
+    assert ours.result() == pytest.approx(base.result(), rel=1e-6)  # the ONNX graph computes in float32
+    with pytest.raises(ValueError, match="tanh"):
+        Actor(RESIDUAL_WIDTH, (8,), "softmax", residual_scale=0.5)
+
+
+def test_residual_is_bounded_around_the_base():
+    torch.manual_seed(0)
+    actor = Actor(RESIDUAL_WIDTH, (16,), "tanh", residual_scale=0.25)
+    torch.nn.init.normal_(actor.net[-1].weight, std=10.0)
+    obs = torch.zeros(200, RESIDUAL_WIDTH)
+    obs[:, -2:] = torch.empty(200, 2).uniform_(-0.5, 0.5)
+    obs[:, :-2] = torch.randn(200, RESIDUAL_WIDTH - 2)
+    with torch.no_grad():
+        act, residual = actor.act_and_residual(obs)
+    assert torch.all((act - obs[:, -2:]).abs() <= 0.25 + 1e-6)
+    assert torch.allclose(act, obs[:, -2:] + 0.25 * residual)
+
+
+def test_recipes():
+    paper = recipe("paper")
+    assert paper.residual_scale == 0.0 and not paper.env.base and not paper.env.randomise
+    assert paper.env.contact_cost == 0.0 and paper.val_profiles == ("paper/paper",)
+    assert FormationVecEnv(WorldParams(), paper.env, 0).obs_width == WIDTH
+    robust = recipe("robust")
+    assert robust == DDPGConfig() and robust.env.base and robust.residual_scale > 0.0
+    with pytest.raises(ValueError, match="go together"):
+        replace(robust, residual_scale=0.0)
+
+
+def test_randomised_profiles_follow_the_seed():
+    def profiles(seed):
+        env = FormationVecEnv(WorldParams(), EnvParams(n_worlds=1, episode_steps=1), seed)
+        out = []
+        for _ in range(12):
+            env.reset()
+            out.append((env.profile, env.world.params.noise_scale, env.world.params.obstacles_max))
+        return out
+    a = profiles(0)
+    assert a == profiles(0) and a != profiles(1)
+    assert {p for p, _, _ in a} >= {("paper", "dense"), ("noiseless", "paper")} or len({p for p, _, _ in a}) >= 4
+    for (noise, density), scale, o_max in a:
+        assert scale == NOISE_PROFILES[noise][0] and o_max == DENSITIES[density][1]
+
+
+def test_contact_cost_is_charged():
+    env_params = EnvParams(n_worlds=2, episode_steps=50, randomise=False)
+    env = FormationVecEnv(WorldParams(noise_scale=0.0), env_params, 0)
+    free = FormationVecEnv(WorldParams(noise_scale=0.0), replace(env_params, contact_cost=0.0), 0)
+    env.reset(), free.reset()
+    for w in (env.world, free.world):  # put follower 0 of world 0 inside an obstacle
+        w.obs_centre_m[0, 0], w.obs_radius_m[0, 0] = w.state[0, 0, :2], 0.3
+    act = np.zeros((2, 4, 2))
+    _, r, _, _, info = env.step(act)
+    _, r_free, _, _, _ = free.step(act)
+    assert info["contact"][0, 0]
+    assert r[0, 0] == pytest.approx(r_free[0, 0] - env_params.reward_scale * env_params.contact_cost)
+    assert r[1, 1] == pytest.approx(r_free[1, 1])

@@ -56,8 +56,8 @@ def test_contact_pushes_out_and_stops():
     state[0, 0] = [1.0, 0.0, 0.4, 0.0, 0.0]  # inside the obstacle's reach
     state[0, 1] = [5.0, 0.0, 0.4, 0.0, 0.0]
     centre, radius = np.array([[[1.2, 0.0]]]), np.array([[0.3]])
-    contact = resolve_contacts(state, centre, radius, 0.07)
-    assert contact.tolist() == [[True, False]]
+    obstacle, pair = resolve_contacts(state, centre, radius, 0.07)
+    assert obstacle.tolist() == [[True, False]] and not pair.any()
     assert np.hypot(*(state[0, 0, :2] - centre[0, 0])) >= 0.37 - 1e-12
     assert state[0, 0, 2] == 0.0 and state[0, 1, 2] == 0.4
 
@@ -66,7 +66,7 @@ def test_follower_pair_contact():
     state = np.zeros((1, 2, 5))
     state[0, 0, :3] = [0.0, 0.0, 0.3]
     state[0, 1, :3] = [0.1, 0.0, 0.3]
-    contact = resolve_contacts(state, np.zeros((1, 0, 2)), np.zeros((1, 0)), 0.0707)
-    assert contact.all()
+    obstacle, pair = resolve_contacts(state, np.zeros((1, 0, 2)), np.zeros((1, 0)), 0.0707)
+    assert pair.all() and not obstacle.any()
     assert np.hypot(*(state[0, 0, :2] - state[0, 1, :2])) >= 2 * 0.0707 - 1e-12
     assert np.all(state[0, :, 2] == 0.0)
