@@ -5,7 +5,7 @@ BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 DEMO_OUT ?= runs/demo
 
-.PHONY: venv demo test test-unit test-integration bench models clean
+.PHONY: venv demo test test-unit test-integration bench models seeds clean
 
 venv: $(STAMP)
 
@@ -33,11 +33,17 @@ bench: venv
 	$(BIN)/python bench/bench_train.py
 	$(BIN)/python bench/bench_nodes.py
 
-# Retrain the four shipped policies (about 20 min each on 2 cores; the commands are in models/*/config.json)
+COSTS := stream apf-risk apf-stop exponential
+
+# Retrain the four shipped policies, seed 0, two at a time on the 2 cores (about 14 min each;
+# the command of each is in models/<cost>/config.json)
 models: venv
-	for cost in stream apf-risk apf-stop exponential; do \
-		$(BIN)/formation-control train --cost $$cost --seed 0 --out models/$$cost --overwrite || exit 1; \
-	done
+	printf '%s\n' $(COSTS) | xargs -P 2 -I{} $(BIN)/formation-control train --cost {} --seed 0 --out models/{} --overwrite
+
+# Seeds 1 and 2 of every cost, for the comparison of costs (docs/RESULTS.md); checkpoints are not kept
+seeds: venv
+	for seed in 1 2; do for cost in $(COSTS); do echo $$cost $$seed; done; done | \
+		xargs -P 2 -L 1 sh -c '$(BIN)/formation-control train --cost $$0 --seed $$1 --out models/seeds/$$0-seed$$1 --overwrite && rm models/seeds/$$0-seed$$1/checkpoint.pt'
 
 clean:
 	rm -rf $(VENV) build install log runs *.egg-info

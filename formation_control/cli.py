@@ -87,8 +87,11 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
         from formation_control.robustness import run_robustness, write_robustness_section
 
         cells = tuple(c.strip() for c in args.cells.split(",")) if args.cells else None
+        from formation_control.encounters import run_encounters
+
         report = run_robustness(params, methods, lambda p, m: evaluate_method(p, m, proto, label=m)[0], proto,
                                 **({"cells": cells} if cells else {}))
+        report["encounters"] = run_encounters(params, methods, controller_factory)
         for cell, data in report["cells"].items():
             print(f"cell {cell}")
             print(format_table(data["methods"]))

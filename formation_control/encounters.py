@@ -98,7 +98,7 @@ def run_scene(base: WorldParams, scene: Scene, make_controller: Callable) -> dic
         errors.append(float(np.hypot(*world.tracking_error()[0, 0])))
         m = world.measure()
     final = float(np.mean(errors[-SETTLE_STEPS:]))
-    return {"clearance_min_m": round(float(closest), 4), "final_error_m": round(final, 4),
+    return {"clearance_min_m": round(float(closest), 4) + 0.0, "final_error_m": round(final, 4),
             "passed": bool(closest >= MIN_CLEARANCE_M and final <= SLOT_TOLERANCE_M)}
 
 

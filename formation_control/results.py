@@ -75,6 +75,53 @@ def target_lines(methods: dict[str, dict[str, float]]) -> list[str]:
     return lines
 
 
+SEED_DIR = "models/seeds"  # seeds k >= 1 of each cost: models/seeds/<cost>-seed<k>
+
+
+def seed_groups(methods: dict[str, dict[str, float]]) -> dict[str, list[str]]:
+    """{cost: [method names of its seeds]}: the shipped ``ddpg-<cost>`` (seed 0) and every
+    ``models/seeds/<cost>-seed<k>`` in the table."""
+    groups: dict[str, list[str]] = {}
+    for name in methods:
+        if name in POLICY_METHODS:
+            groups.setdefault(name.removeprefix("ddpg-"), []).insert(0, name)
+        elif name.startswith(SEED_DIR + "/") and "-seed" in name:
+            groups.setdefault(Path(name).name.rsplit("-seed", 1)[0], []).append(name)
+    return {cost: names for cost, names in groups.items() if len(names) > 1}
+
+
+def seed_lines(methods: dict[str, dict[str, float]]) -> list[str]:
+    """Mean, std and range over seeds per cost, and whether the stream cost's advantage on
+    collision rate holds beyond the spread (its seeds' range below every other cost's)."""
+    import numpy as np
+
+    groups = seed_groups(methods)
+    if not groups:
+        return []
+    te, cr = "tracking_error_m", "collision_rate_pct"
+    lines = ["", "## The costs over training seeds", "",
+             "Seed 0 is the shipped `ddpg-<cost>`; the other seeds are `models/seeds/<cost>-seed<k>` (same recipe and "
+             "command, another `--seed`).", "",
+             "| cost | seeds | tracking error mean +/- std [m] | range [m] | collision rate mean +/- std [%] | range [%] |",
+             "| --- | ---: | ---: | ---: | ---: | ---: |"]
+    ranges = {}
+    for cost, names in groups.items():
+        t = np.array([methods[n][te] for n in names])
+        c = np.array([methods[n][cr] for n in names])
+        ranges[cost] = (t.min(), t.max(), c.min(), c.max())
+        lines.append(f"| {cost} | {len(names)} | {t.mean():.4f} +/- {t.std(ddof=1):.4f} | {t.min():.4f}-{t.max():.4f} | "
+                     f"{c.mean():.4f} +/- {c.std(ddof=1):.4f} | {c.min():.4f}-{c.max():.4f} |")
+    if "stream" in ranges:
+        others = [k for k in ranges if k != "stream"]
+        for ours, theirs, label in ((3, 2, "collision rate"), (1, 0, "tracking error")):  # indices into ranges
+            beaten = [k for k in others if ranges["stream"][ours] < ranges[k][theirs]]
+            rest = [k for k in others if k not in beaten]
+            lines += ["", f"- {label}: every stream seed is below every seed of "
+                      + (", ".join(f"`{k}`" for k in beaten) if beaten else "no other cost")
+                      + (f"; not beyond the spread against {', '.join(f'`{k}`' for k in rest)}" if rest else "") + "."]
+    return lines
+
+
 def write_results_md(path: Path, report: dict, command: str, figures: dict[str, Path] | None = None) -> None:
     proto = report["protocol"]
     lines = [
@@ -96,6 +143,7 @@ def write_results_md(path: Path, report: dict, command: str, figures: dict[str, 
               "| paper row | tracking error [m] | collision rate [%] |", "| --- | ---: | ---: |"]
     lines += [f"| {name} | {te:.4f} | {cr:.2f} |" for name, (te, cr) in PAPER_TABLE2.items()]
     lines += target_lines(report["methods"])
+    lines += seed_lines(report["methods"])
     figures = figures or {}
     rel = {k: os.path.relpath(v, path.parent) for k, v in figures.items()}
     if "training" in rel:

@@ -72,6 +72,7 @@ def plot_robustness(report: dict, path: Path) -> None:
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    from matplotlib.ticker import FormatStrFormatter
 
     noises = list(NOISE_PROFILES)
     densities = sorted({parse_cell(c)[1] for c in report["cells"] if parse_cell(c)[2] is None},
@@ -92,7 +93,11 @@ def plot_robustness(report: dict, path: Path) -> None:
                 ax.plot(xs, ys, "o-", lw=1.5 if method in (SUBJECT, FLOOR) else 0.8, label=Path(method).name)
             ax.set_xticks(range(len(noises)), noises)
             ax.set_ylabel(label)
-            ax.set_yscale("symlog", linthresh=0.1 if key == "collision_rate_pct" else 1.0)
+            if key == "collision_rate_pct":
+                ax.set_yscale("symlog", linthresh=0.01)
+            else:
+                ax.set_yscale("log")
+            ax.yaxis.set_major_formatter(FormatStrFormatter("%g"))
             ax.grid(alpha=0.3)
             if i == 0:
                 ax.set_title(f"obstacle density '{density}'")
@@ -115,6 +120,7 @@ def robustness_section(report: dict, command: str, plot_rel: str | None) -> list
         lines += ["", f"![robustness]({plot_rel})"]
     lines += ["", "### Targets for `ddpg-stream`", ""]
     lines += [f"- {'met' if ok else 'NOT met'}: {text}" for text, ok in robustness_targets(report)]
+    lines += encounter_lines(report.get("encounters", {}))
     for cell, data in report["cells"].items():
         p = data["protocol"]
         lines += ["", f"### Cell `{cell}`: noise scale {p['noise_scale']:g}, lidar sigma {p['lidar_noise_std_m']:g} m, "
@@ -123,6 +129,28 @@ def robustness_section(report: dict, command: str, plot_rel: str | None) -> list
         for name, r in data["methods"].items():
             lines.append(f"| {name} | " + " | ".join(f"{r[k]:.4f}" for k in METRIC_KEYS) + " |")
     return lines + ["", SECTION_END]
+
+
+def encounter_lines(encounters: dict) -> list[str]:
+    """The canonical encounters as a table: closest approach / mean tracking error at the end."""
+    if not encounters:
+        return []
+    from formation_control.encounters import MIN_CLEARANCE_M, SCENES, SETTLE_STEPS, SLOT_TOLERANCE_M
+
+    methods = list(next(iter(encounters.values())))
+    notes = {s.name: s.notes for s in SCENES}
+    lines = ["", "### Canonical encounters", "",
+             "Scripted, noiseless scenes (`formation_control/encounters.py`; `test/integration/test_encounters.py` "
+             f"asserts them for `{SUBJECT}` and `{FLOOR}`). Each entry: closest approach [m] / mean tracking error "
+             f"over the last {SETTLE_STEPS} steps [m]; passed (yes) when >= {MIN_CLEARANCE_M} m and "
+             f"<= {SLOT_TOLERANCE_M} m.", "",
+             "| scene | " + " | ".join(Path(m).name if m.startswith("models/") else m for m in methods) + " |",
+             "| --- | " + " | ".join("---:" for _ in methods) + " |"]
+    for scene, per in encounters.items():
+        cells = [f"{r['clearance_min_m']:.3f} / {r['final_error_m']:.2f} {'yes' if r['passed'] else 'no'}"
+                 for r in per.values()]
+        lines.append(f"| {scene}: {notes.get(scene, '')} | " + " | ".join(cells) + " |")
+    return lines
 
 
 def write_robustness_section(md: Path, report: dict, command: str) -> Path:

@@ -23,11 +23,6 @@ def finalize_returns(true_ranges_m: np.ndarray, noise_m: np.ndarray, geom: BeamG
     return np.where(noisy < geom.range_max_m, noisy, np.inf)
 
 
-def is_return(ranges_m: np.ndarray, range_max_m: float) -> np.ndarray:
-    """True where a beam has a return (finite and within range)."""
-    return np.isfinite(ranges_m) & (ranges_m < range_max_m)
-
-
 def _ray_disc(ox: float, oy: float, ux: float, uy: float, cx: float, cy: float, r: float) -> float:
     """Distance along the unit ray (ux, uy) from (ox, oy) to the disc, or inf."""
     dx, dy = cx - ox, cy - oy

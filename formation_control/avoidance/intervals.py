@@ -13,9 +13,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-SIDES = ("lhs", "rhs")
-
-
 @dataclass
 class Intervals:
     """Foremost interval per side; ``...`` = (W, F), axis -1 of the per-side arrays = side (2)."""

@@ -115,10 +115,11 @@ class TrackingController:
         self.formation_slots_m = slots_m if formation_slots_m is None else np.asarray(formation_slots_m, dtype=float)
         self.gains = gains or TrackingParams()
         self.nav_velocity = NavigatorVelocityEstimator(world.dt_s, self.gains.nav_velocity_filter)
+        self._e_est: np.ndarray | None = None  # the last estimate of e (dead reckoning starts from it)
 
     def reset(self) -> None:
         self.nav_velocity.reset()
-        self._e_est: np.ndarray | None = None
+        self._e_est = None
 
     def estimate_error(self, m: Measurements) -> np.ndarray:
         """Measured e where the navigator is heard; else the neighbours' estimate

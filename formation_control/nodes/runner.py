@@ -36,8 +36,9 @@ def run_node(make_node: Callable[[], Node], name: str, args: list[str] | None = 
              before_destroy: Callable[[Node], None] | None = None,
              executor_of: Callable[[Node], Executor] | None = None) -> None:
     """Spin a node until shutdown (on ``executor_of(node)`` if given); exit 2 with a one-line
-    reason on a bad parameter (rclpy's range and type checks, or our ValueError, ModelError
-    included), or with the code of a SystemExit the node raised.
+    reason on a bad parameter while starting (rclpy's range and type checks, or our ValueError,
+    ModelError included), or with the code of a SystemExit the node raised. An error while
+    spinning is a bug: it keeps its traceback.
 
     Everything made while starting (modules, the model) is frozen out of the garbage
     collector: a full collection then no longer scans it. Unfrozen, one full collection in a
@@ -48,17 +49,19 @@ def run_node(make_node: Callable[[], Node], name: str, args: list[str] | None = 
     executor = None
     code = 0
     try:
-        node = make_node()
-        executor = executor_of(node) if executor_of is not None else None
-        gc.freeze()
-        spin(node, executor)
+        try:
+            node = make_node()
+            executor = executor_of(node) if executor_of is not None else None
+        except (ValueError, ParameterException) as exc:  # a bad parameter or model, at start only
+            print(f"{name}: error: {exc}", flush=True)
+            code = 2
+        else:
+            gc.freeze()
+            spin(node, executor)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except SystemExit as exc:
         code = int(exc.code or 0)
-    except (ValueError, ParameterException) as exc:
-        print(f"{name}: error: {exc}", flush=True)
-        code = 2
     finally:
         if executor is not None:
             executor.shutdown()

@@ -7,8 +7,9 @@ bootstraps through it), then ``updates_per_step`` critic + actor updates and a P
 of both targets. Every ``val_every_episodes`` the actor runs without noise on fixed validation
 worlds (never the evaluation's); the actor with the best validation reward is the one
 exported (as Stable-Baselines3's EvalCallback keeps its best model): DDPG's last actor is
-often not its best. Writes log.csv (one row per episode), checkpoint.pt (the last state, to
-resume or inspect), actor.onnx and policy.json (the selected actor) and config.json.
+often not its best. Writes log.csv (one row per episode), checkpoint.pt (the last networks
+and optimisers, to inspect; nothing resumes from it), actor.onnx and policy.json (the
+selected actor) and config.json.
 """
 from __future__ import annotations
 

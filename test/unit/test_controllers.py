@@ -102,3 +102,11 @@ def test_stream_controller_gets_round_obstacles_that_tracking_hits():
     touched, final_error_m = results["stream-controller"]
     assert not touched.any()
     assert final_error_m.max() < 0.5
+
+
+def test_estimate_error_needs_no_reset_first():
+    """A fresh controller estimates e at once, the navigator heard or not (it raised before)."""
+    world = world_with_offset([0.3, 0.0], replace(NOISELESS, connection_zone_m=1.0))
+    ctl = TrackingController(world.params, world.slots_m)
+    e = ctl.estimate_error(world.measure())  # no follower hears the navigator 2.1 m away
+    assert e.shape == (1, 4, 2) and np.isfinite(e).all()

@@ -3,7 +3,7 @@ import math
 import numpy as np
 import pytest
 
-from sim_world.lidar import BeamGeometry, cast, cast_reference, finalize_returns, is_return
+from sim_world.lidar import BeamGeometry, cast, cast_reference, finalize_returns
 
 GEOM = BeamGeometry(120, -math.pi, math.radians(3.0), 0.0, 2.0)
 
@@ -72,7 +72,6 @@ def test_returns_beyond_range_become_no_return():
     true = np.array([0.5, 1.9, np.inf, 1.95])
     noisy = finalize_returns(true, np.array([-0.6, 0.2, 0.1, -0.1]), GEOM)
     assert noisy[0] == 0.0 and np.isinf(noisy[1]) and np.isinf(noisy[2]) and noisy[3] == pytest.approx(1.85)
-    assert is_return(noisy, 2.0).tolist() == [True, False, False, True]
 
 
 def test_pooled_noise_equals_finalize_returns():

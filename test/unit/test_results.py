@@ -20,3 +20,20 @@ def test_targets_are_marked_from_the_table():
     assert "- NOT met: beats `ddpg-apf-risk` on collision rate (0.9000 vs 0.5000 %)" in lines
     assert not any("ddpg-apf-stop" in line for line in lines)  # not in the table: no line
     assert target_lines({"tracking": row(1.2, 0.8)}) == []
+
+
+def test_seed_spread_says_whether_the_stream_advantage_holds():
+    from formation_control.results import seed_lines
+
+    table = {"ddpg-stream": row(1.0, 0.30), "models/seeds/stream-seed1": row(1.1, 0.35),
+             "models/seeds/stream-seed2": row(1.2, 0.32),
+             "ddpg-apf-risk": row(1.5, 0.40), "models/seeds/apf-risk-seed1": row(1.05, 0.50),
+             "ddpg-apf-stop": row(1.6, 0.33), "models/seeds/apf-stop-seed1": row(1.7, 0.60),
+             "stream-controller": row(1.2, 0.5)}
+    text = "\n".join(seed_lines(table))
+    assert "| stream | 3 | 1.1000 +/- 0.1000 | 1.0000-1.2000 |" in text
+    assert ("- collision rate: every stream seed is below every seed of `apf-risk`; not beyond the spread "
+            "against `apf-stop`.") in text
+    assert "- tracking error: every stream seed is below every seed of `apf-stop`; not beyond the spread against " \
+           "`apf-risk`." in text
+    assert seed_lines({"ddpg-stream": row(1.0, 0.3)}) == []
