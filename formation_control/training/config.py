@@ -30,7 +30,7 @@ class DDPGConfig:
     learning_starts: int = spec(1_000, "Vector steps of random actions before learning", 0, 10**9)
     actor_starts: int = spec(3_500, "Vector steps before the actor is first updated (the critic learns alone before)",
                              0, 10**9)
-    residual_penalty: float = spec(0.1, "Actor loss + this x mean squared residual tanh(z): stay near the base "
+    residual_penalty: float = spec(0.3, "Actor loss + this x mean squared residual tanh(z): stay near the base "
                                    "controller unless the critic clearly prefers otherwise", 0.0, 1e6)
     updates_per_step: int = spec(1, "Gradient updates per vector step", 1, 1000)
     exploration_std: float = spec(0.1, "Std of the Gaussian noise on the normalised action (paper recipe: 0.2)", 0.0, 10.0)

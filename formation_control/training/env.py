@@ -46,15 +46,20 @@ class EnvParams:
     apf_gain: float = spec(1.0, "Gain of the APF cost", 0.0, 1e6)
     exp_gain: float = spec(1.0, "Gain of the exponential cost", 0.0, 1e6)
     exp_scale_m: float = spec(0.2, "Length scale of the exponential cost [m]", 1e-6, 100.0)
-    contact_cost: float = spec(100.0, "Cost of each follower-step in contact, added to the paper's (0 = the paper's reward)",
+    contact_cost: float = spec(300.0, "Cost of each follower-step in contact, added to the paper's (0 = the paper's reward)",
                                0.0, 1e6)
     randomise: bool = spec(True, "Draw each training episode's noise profile and obstacle density (False = the world "
                            "as given, the paper's)")
+    noise_weights: tuple = spec([0.35, 0.45, 0.2], "Probabilities of the noise profiles noiseless, low, paper in "
+                                "randomised training (the paper's noise, whose errors are 4x larger, would dominate "
+                                "the reward otherwise)")
     base: bool = spec(True, "Observe the base controller's action (stream-controller), for a residual policy")
 
     def __post_init__(self) -> None:
         if self.cost not in COSTS:
             raise ValueError(f"cost must be one of {', '.join(COSTS)}, got '{self.cost}'")
+        if len(self.noise_weights) != len(NOISE_PROFILES) or min(self.noise_weights) < 0 or sum(self.noise_weights) <= 0:
+            raise ValueError(f"noise_weights needs {len(NOISE_PROFILES)} non-negative weights, not all 0")
 
 
 VALIDATION_SEED0 = 900_000
@@ -97,7 +102,9 @@ class FormationVecEnv:
         params = self.world_params
         if self.env.randomise and not self.validation:
             profile_rng = np.random.default_rng([self.seed, 8, self.episode])
-            self.profile = (str(profile_rng.choice(list(NOISE_PROFILES))), str(profile_rng.choice(list(DENSITIES))))
+            weights = np.asarray(self.env.noise_weights) / np.sum(self.env.noise_weights)
+            self.profile = (str(profile_rng.choice(list(NOISE_PROFILES), p=weights)),
+                            str(profile_rng.choice(list(DENSITIES))))
             params = with_profile(params, *self.profile)
         self.world = World(params, seeds)
         w = self.world

@@ -5,7 +5,7 @@ act (random before ``learning_starts``, then actor + Gaussian noise), step the w
 one transition per follower (the true next observation at a truncation, so the critic
 bootstraps through it), then ``updates_per_step`` critic + actor updates and a Polyak update
 of both targets. Every ``val_every_episodes`` the actor runs without noise on fixed validation
-worlds (never the evaluation's); the actor with the best validation reward is the one
+worlds (never the evaluation's); the actor with the best validation score (``validation_row``) is the one
 exported (as Stable-Baselines3's EvalCallback keeps its best model): DDPG's last actor is
 often not its best. Writes log.csv (one row per episode), checkpoint.pt (the last networks
 and optimisers, to inspect; nothing resumes from it), actor.onnx and policy.json (the
@@ -35,7 +35,7 @@ from formation_control.training.networks import Actor, Critic
 from sim_world.params import WorldParams
 
 LOG_FIELDS = ("episode", "profile", "world_episodes", "env_steps", "transitions", "updates", "wall_s", "tracking_error_m",
-              "collision_rate_pct", "reward_mean", "critic_loss", "actor_loss", "q_mean", "val_reward",
+              "collision_rate_pct", "reward_mean", "critic_loss", "actor_loss", "q_mean", "val_reward", "val_score",
               "val_tracking_error_m", "val_collision_rate_pct")
 
 
@@ -72,15 +72,16 @@ def ddpg_update(cfg: DDPGConfig, batch: tuple[np.ndarray, ...], actor: Actor, cr
     return critic_loss.item(), actor_loss.item(), q.mean().item()
 
 
-def validate(cfg: DDPGConfig, actor: Actor, world: WorldParams) -> dict[str, float]:
+def validate(cfg: DDPGConfig, actor: Actor, world: WorldParams) -> list[dict[str, float]]:
     """Mean reward, tracking error and collision rate of the noiseless actor on the validation
-    worlds, averaged over the validation profiles (each the same worlds every time)."""
+    worlds, per validation profile (each the same worlds every time)."""
     env_params = replace(cfg.env, n_worlds=cfg.val_worlds, episode_steps=cfg.val_steps)  # starts at the slots
     limits = np.array([world.a_max_mps2, world.beta_max_radps2])
-    reward_sum = err_sum = contact_sum = 0.0
+    out = []
     for cell in cfg.val_profiles:
         env = FormationVecEnv(cell_params(world, cell), env_params, cfg.seed, validation=True)
         obs = env.reset()
+        reward_sum = err_sum = contact_sum = 0.0
         for _ in range(cfg.val_steps):
             with torch.no_grad():
                 act = actor(torch.from_numpy(obs)).numpy().astype(np.float64)
@@ -88,9 +89,21 @@ def validate(cfg: DDPGConfig, actor: Actor, world: WorldParams) -> dict[str, flo
             reward_sum += reward.mean()
             err_sum += info["tracking_error_m"].mean()
             contact_sum += info["contact"].mean()
-    n = cfg.val_steps * len(cfg.val_profiles)
-    return {"val_reward": round(reward_sum / n, 5), "val_tracking_error_m": round(err_sum / n, 5),
-            "val_collision_rate_pct": round(100 * contact_sum / n, 4)}
+        n = cfg.val_steps
+        out.append({"reward": reward_sum / n, "tracking_error_m": err_sum / n, "collision_rate_pct": 100 * contact_sum / n})
+    return out
+
+
+def validation_row(per_profile: list[dict[str, float]], reference: list[dict[str, float]]) -> dict[str, float]:
+    """The log's validation columns: means over the profiles, and the selection score, the mean
+    over profiles of reward / |reference reward| (the actor before training: for a residual
+    actor, its base controller), so that every profile counts alike (the paper's noise gives
+    rewards 3-4x those of the others)."""
+    score = np.mean([p["reward"] / max(abs(r["reward"]), 1e-9) for p, r in zip(per_profile, reference)])
+    return {"val_reward": round(float(np.mean([p["reward"] for p in per_profile])), 5),
+            "val_score": round(float(score), 5),
+            "val_tracking_error_m": round(float(np.mean([p["tracking_error_m"] for p in per_profile])), 5),
+            "val_collision_rate_pct": round(float(np.mean([p["collision_rate_pct"] for p in per_profile])), 4)}
 
 
 def train(cfg: DDPGConfig, out: Path, world: WorldParams | None = None, command: str = "",
@@ -115,7 +128,8 @@ def train(cfg: DDPGConfig, out: Path, world: WorldParams | None = None, command:
 
     t0 = time.perf_counter()
     updates, episode = 0, 0
-    best = {"val_reward": -np.inf, "episode": 0, "actor": copy.deepcopy(actor.state_dict())}
+    best = {"val_score": -np.inf, "val_reward": None, "episode": 0, "actor": copy.deepcopy(actor.state_dict())}
+    reference = validate(cfg, actor, world)  # the actor before training: the selection score's unit
     with open(out / "log.csv", "w", newline="") as log_file:
         log = csv.DictWriter(log_file, LOG_FIELDS)
         log.writeheader()
@@ -156,9 +170,9 @@ def train(cfg: DDPGConfig, out: Path, world: WorldParams | None = None, command:
                        "reward_mean": round(ep["reward"] / ep["n"], 5), "critic_loss": round(losses[0], 6),
                        "actor_loss": round(losses[1], 6), "q_mean": round(losses[2], 5)}
                 if episode % cfg.val_every_episodes == 0 and step >= max(cfg.learning_starts, cfg.actor_starts):
-                    row.update(validate(cfg, actor, world))
-                    if row["val_reward"] > best["val_reward"]:
-                        best = {"val_reward": row["val_reward"], "episode": episode,
+                    row.update(validation_row(validate(cfg, actor, world), reference))
+                    if row["val_score"] > best["val_score"]:
+                        best = {"val_score": row["val_score"], "val_reward": row["val_reward"], "episode": episode,
                                 "actor": copy.deepcopy(actor.state_dict())}
                 if episode % cfg.log_every_episodes == 0:
                     log.writerow(row)
@@ -172,7 +186,8 @@ def train(cfg: DDPGConfig, out: Path, world: WorldParams | None = None, command:
     save_checkpoint(out / "checkpoint.pt", actor, critic, actor_t, critic_t, opt_a, opt_c, cfg.total_env_steps, updates)
     training = {"ddpg": cfg.to_dict(), "wall_s": round(wall_s, 1), "updates": updates, "episodes": episode,
                 "transitions": cfg.total_env_steps * env.n_worlds * env.n_followers,
-                "selected": {"episode": best["episode"], "val_reward": best["val_reward"]}}
+                "selected": {"episode": best["episode"], "val_score": best["val_score"], "val_reward": best["val_reward"]},
+                "reference_validation": validation_row(reference, reference)}
     if best["episode"] > 0:
         actor.load_state_dict(best["actor"])
     diff = export_policy(actor, world, out, training, command, np.random.default_rng([cfg.seed, 2]))

@@ -11,6 +11,7 @@ from formation_control.bag_report import report, trial_arrays
 from formation_control.demo import run_trial
 from formation_control.methods import controller_factory
 from formation_control.rollout import run_episodes
+from sim_world.metrics import METRIC_KEYS
 from sim_world.params import WorldParams
 
 STEPS, FOLLOWERS, SEED = 60, 4, 3
@@ -41,7 +42,8 @@ def test_bag_has_every_topic_with_consistent_counts(trial):
     assert counts["/navigator/odom"] == STEPS
     written = json.loads((bag / "counts.json").read_text())
     assert written["received"] == written["written"] == sum(counts.values())
-    assert all(np.isfinite(v) for v in metrics.values())
+    assert set(metrics) == set(METRIC_KEYS) and all(np.isfinite(v) for v in metrics.values())
+    assert metrics["obstacle_contact_pct"] + metrics["pair_contact_pct"] >= metrics["collision_rate_pct"] - 1e-9
 
 
 def test_ros_trial_matches_offline_simulator(trial):
@@ -64,7 +66,7 @@ def test_ros_trial_matches_offline_simulator(trial):
     assert k == STEPS - 1
     assert np.max(np.abs(fol - offline["followers_m"][1:k + 1])) < 1e-4
     assert np.max(np.abs(nav - offline["navigator_m"][1:k + 1])) < 1e-9
-    assert np.array_equal(contacts, offline["contact"])
+    assert np.array_equal(contacts != 0, offline["contact"])
 
 
 def test_realtime_trial_is_paced_by_the_wall_clock(tmp_path):

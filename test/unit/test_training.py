@@ -50,11 +50,12 @@ def test_smoke_training_writes_every_artifact(tmp_path):
     assert len(rows) == 3 and int(rows[-1]["updates"]) == summary["updates"] == 100
     assert all(np.isfinite(float(r["tracking_error_m"])) for r in rows)
     assert np.isfinite(float(rows[-1]["critic_loss"]))
-    val = [float(r["val_reward"]) for r in rows if r["val_reward"]]
+    val = [float(r["val_score"]) for r in rows if r["val_score"]]
     assert len(val) == 3  # every episode ends after learning started
     config = json.loads((tmp_path / "policy.json").read_text())
     selected = config["training"]["selected"]
-    assert selected["val_reward"] == max(val) and selected["episode"] == 1 + val.index(max(val))
+    assert selected["val_score"] == max(val) and selected["episode"] == 1 + val.index(max(val))
+    assert config["training"]["reference_validation"]["val_score"] == -1.0  # the untrained actor, its own unit
     assert config["command"] == "pytest smoke" and config["training"]["ddpg"]["batch_size"] == 64
     # the exported policy runs as an evaluation method, through ONNX Runtime
     metrics, _ = run_episodes(WorldParams(), controller_factory(str(tmp_path), WorldParams()), [0], 20)
