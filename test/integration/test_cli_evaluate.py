@@ -30,3 +30,34 @@ def test_unknown_method_is_a_one_line_error():
     cmd = [sys.executable, "-m", "formation_control.cli", "evaluate", "--methods", "nope"]
     proc = subprocess.run(cmd, capture_output=True, text=True)
     assert proc.returncode == 2 and "unknown method 'nope'" in proc.stderr
+
+
+def test_robustness_protocol_is_fixed_too():
+    cmd = [sys.executable, "-m", "formation_control.cli", "evaluate", "--protocol", "robustness", "--steps", "100"]
+    proc = subprocess.run(cmd, capture_output=True, text=True)
+    assert proc.returncode == 2 and "--protocol robustness fixes --steps to 2500" in proc.stderr
+
+
+def test_robustness_report_and_section(tmp_path):
+    """The robustness machinery on a small protocol: every cell, every method, the same worlds."""
+    from pathlib import Path
+
+    from formation_control.cli import evaluate_method
+    from formation_control.robustness import ROBUSTNESS_CELLS, run_robustness, write_robustness_section
+    from sim_world.params import WorldParams
+
+    proto = {"episodes": 2, "steps": 40, "seed0": 7}
+    report = run_robustness(WorldParams(), ["tracking", "stream-controller"],
+                            lambda p, m: evaluate_method(p, m, proto)[0], proto)
+    assert list(report["cells"]) == list(ROBUSTNESS_CELLS)
+    eight = report["cells"]["low/paper/8"]["protocol"]
+    assert eight["n_followers"] == 8 and eight["noise_scale"] == 0.25 and eight["seed0"] == 7
+    for data in report["cells"].values():
+        assert set(data["methods"]) == {"tracking", "stream-controller"}
+        assert set(data["methods"]["tracking"]) == set(METRIC_KEYS)
+    md = Path(tmp_path) / "RESULTS.md"
+    md.write_text("# Results\n\nthe paper protocol's table\n")
+    plot = write_robustness_section(md, report, "pytest")
+    text = md.read_text()
+    assert plot.is_file() and "the paper protocol's table" in text
+    assert text.count("### Cell `") == len(ROBUSTNESS_CELLS) and "| stream-controller |" in text
