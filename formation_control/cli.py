@@ -155,17 +155,25 @@ def cmd_demo(args: argparse.Namespace) -> int:
     from formation_control.demo import run_trial
     from formation_control.plots import plot_trial
 
+    from formation_control.profiles import NOISE_PROFILES
+    from sim_world.scenario import formation_slots
+
     out = Path(args.out)
     try:
         bag = run_trial(args.followers, args.steps, args.seed, out, args.controller, args.timeout,
-                        args.command_interface, args.mode)
+                        args.command_interface, args.mode, noise=args.noise)
     except RuntimeError as exc:
         print(f"formation-control demo: error: {exc}", file=sys.stderr)
         return 1
     metrics, trial = report(bag)
-    write_json(out / "metrics.json", {k: round(v, 6) for k, v in metrics.items()})
+    scale, lidar_m = NOISE_PROFILES[args.noise]
+    write_json(out / "metrics.json", {**{k: round(v, 6) for k, v in metrics.items()}, "noise_profile": args.noise,
+                                      "noise_scale": scale, "lidar_noise_std_m": lidar_m})
     fol, nav, contacts = trial_arrays(trial)
-    plot_trial(fol, nav, out / "trajectories.png", title=f"ROS trial: {args.controller}, seed {args.seed}")
+    slots = formation_slots(WorldParams(n_followers=args.followers, slot_angles_deg=()))
+    plot_trial(fol, nav, out / "trajectories.png", obstacles=list(trial["obstacles"].values()), contacts=contacts,
+               slots_m=slots, title=f"ROS trial: {args.controller}, seed {args.seed}, noise '{args.noise}' "
+                                    f"(process x{scale:g}, lidar {lidar_m:g} m), {args.steps} steps")
     print(json.dumps(metrics, indent=2, sort_keys=True))
     print(f"wrote {bag}/, {out}/metrics.json, {out}/trajectories.png")
     return 0
@@ -225,6 +233,9 @@ def build_parser() -> argparse.ArgumentParser:
                       help="the simulator reads cmd_accel (AccelStamped, default) or cmd_vel (Twist)")
     demo.add_argument("--mode", choices=("lockstep", "realtime"), default="lockstep",
                       help="lockstep (default: deterministic, faster than real time) or realtime (10 Hz wall clock)")
+    demo.add_argument("--noise", choices=("noiseless", "low", "paper"), default="low",
+                      help="noise profile of the world (default low: process-noise scale 0.25, lidar 0.05 m; paper: "
+                           "the paper's 1.0 and 0.2 m)")
     demo.add_argument("--timeout", type=float, default=1800.0, help="give up after this many seconds (default 1800)")
     demo.add_argument("--out", required=True, help="output directory: bag/, metrics.json, trajectories.png, logs/")
     demo.set_defaults(func=cmd_demo)

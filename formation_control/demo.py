@@ -16,16 +16,19 @@ from pathlib import Path
 
 from tqdm import tqdm
 
+from formation_control.profiles import NOISE_PROFILES
+
 
 def node_cmd(module: str, *ros_args: str) -> list[str]:
     return [sys.executable, "-m", f"formation_control.nodes.{module}", "--ros-args", *ros_args]
 
 
 def run_trial(followers: int, steps: int, seed: int, out: Path, controller: str, timeout_s: float,
-              command_interface: str = "accel", mode: str = "lockstep") -> Path:
+              command_interface: str = "accel", mode: str = "lockstep", noise: str | None = None) -> Path:
     """Run the trial; returns the bag path. Raises RuntimeError with a one-line reason.
     ``command_interface``: the simulator drives the robots from 'accel' (cmd_accel) or 'vel' (cmd_vel);
-    ``mode``: the simulator's 'lockstep' or 'realtime' (10 Hz wall clock)."""
+    ``mode``: the simulator's 'lockstep' or 'realtime' (10 Hz wall clock); ``noise``: a named
+    noise profile (``profiles.NOISE_PROFILES``) for the simulator, or its parameters' own."""
     out.mkdir(parents=True, exist_ok=True)
     bag = out / "bag"
     if bag.exists():
@@ -37,6 +40,10 @@ def run_trial(followers: int, steps: int, seed: int, out: Path, controller: str,
     slots = [360.0 * i / followers for i in range(followers)]
     slot_arg = ["-p", f"slot_angles_deg:={slots}".replace(" ", "")]  # the world's, and every controller's table
     world = ["-p", f"n_followers:={followers}", *slot_arg]
+    noise_args = []
+    if noise is not None:
+        scale, lidar_m = NOISE_PROFILES[noise]
+        noise_args = ["-p", f"noise_scale:={float(scale)}", "-p", f"lidar_noise_std_m:={float(lidar_m)}"]
     procs: dict[str, subprocess.Popen] = {}
 
     def start(name: str, cmd: list[str]) -> None:
@@ -52,7 +59,8 @@ def run_trial(followers: int, steps: int, seed: int, out: Path, controller: str,
                                          "-p", "use_sim_time:=true"))
         start("sim_world", node_cmd("sim_world_node", "-p", f"world_seed:={seed}", "-p", f"steps:={steps}",
                                     "-p", "min_scan_subscribers:=2", "-p", "wait_for_recorder:=true",
-                                    "-p", f"command_interface:={command_interface}", "-p", f"mode:={mode}", *world))
+                                    "-p", f"command_interface:={command_interface}", "-p", f"mode:={mode}", *world,
+                                    *noise_args))
         sim = procs["sim_world"]
         t0 = time.monotonic()
         with tqdm(total=steps, desc="ROS trial", unit="step", disable=None) as bar:

@@ -71,12 +71,26 @@ def animate_episode(rec: Recording, path: Path, dt_s: float, every: int = 5, fps
     plt.close(fig)
 
 
-def plot_trial(followers_m: np.ndarray, navigator_m: np.ndarray, path: Path, title: str) -> None:
-    """Paths of a recorded trial: followers (K, F, 2), navigator (K, 2)."""
+def plot_trial(followers_m: np.ndarray, navigator_m: np.ndarray, path: Path, title: str,
+               obstacles: list | None = None, contacts: np.ndarray | None = None,
+               slots_m: np.ndarray | None = None) -> None:
+    """Paths of a recorded trial: followers (K, F, 2) and navigator (K, 2) at matched stamps;
+    every obstacle position the trial had (``obstacles``: lists of (x, y, r), one per stamp;
+    a respawned obstacle shows where it was and where it went), contacts (K, F) (nonzero = in
+    contact after that step) as red crosses, and the slots around the navigator's last position."""
     fig, ax = plt.subplots(figsize=(7, 7))
+    if obstacles:
+        seen = np.unique(np.array([o for per in obstacles for o in per], dtype=float).reshape(-1, 3), axis=0)
+        _obstacle_patches(ax, seen, color="0.6", alpha=0.7)
     ax.plot(*navigator_m.T, "k--", lw=1, label="navigator")
     for i in range(followers_m.shape[1]):
         ax.plot(*followers_m[:, i].T, lw=1, label=f"robot_{i}")
+    if contacts is not None and len(followers_m):
+        hits = np.argwhere(contacts[: len(followers_m)] != 0)
+        if len(hits):
+            ax.plot(*followers_m[hits[:, 0], hits[:, 1]].T, "rx", ms=6, label=f"contact ({len(hits)} follower-steps)")
+    if slots_m is not None and len(navigator_m):
+        ax.plot(*(navigator_m[-1] + slots_m).T, "o", mfc="none", mec="k", ms=9, label="final slots")
     ax.set_aspect("equal")
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")

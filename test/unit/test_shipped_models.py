@@ -1,4 +1,5 @@
-"""The four shipped policies load through ONNX Runtime and fit the code's observation layout."""
+"""The four shipped policies load through ONNX Runtime, fit the code's observation layout, and
+were trained by one recipe (only the avoidance cost differs); so were the other seeds."""
 import json
 
 import numpy as np
@@ -18,10 +19,11 @@ def test_shipped_model_matches_the_code(cost):
     config = json.loads((model / "policy.json").read_text())
     obs = config["observation"]
     assert obs["layout_version"] == OBS_LAYOUT_VERSION
-    assert obs["width"] == obs_width(N_NEIGHBOURS) and obs["n_neighbours"] == N_NEIGHBOURS
-    assert [tuple(b) for b in obs["blocks"]] == obs_layout(N_NEIGHBOURS)
+    assert obs["base"] == "stream-controller"  # the robust recipe's residual policy
+    assert obs["width"] == obs_width(N_NEIGHBOURS, base=True) and obs["n_neighbours"] == N_NEIGHBOURS
+    assert [tuple(b) for b in obs["blocks"]] == obs_layout(N_NEIGHBOURS, base=True)
     assert config["training"]["ddpg"]["env"]["cost"] == cost
-    assert config["command"].startswith(f"formation-control train --cost {cost} ")
+    assert config["command"].startswith(f"formation-control train --cost {cost} --seed 0 ")
     p = WorldParams()
     out = OnnxPolicy(model, p.a_max_mps2, p.beta_max_radps2)(np.zeros((3, obs["width"]), np.float32))
     assert out.shape == (3, 2) and np.all(np.isfinite(out))
@@ -29,3 +31,23 @@ def test_shipped_model_matches_the_code(cost):
     assert size < 5 * 2**20, f"{model} holds {size / 2**20:.1f} MB"
     for name in ("log.csv", "config.json", "checkpoint.pt", "actor.onnx", "policy.json"):
         assert (model / name).is_file(), name
+
+
+def recipe_of(model) -> dict:
+    """The training config without what may differ between runs of one recipe."""
+    ddpg = json.loads((model / "policy.json").read_text())["training"]["ddpg"]
+    return {**ddpg, "seed": None, "env": {**ddpg["env"], "cost": None}}
+
+
+def test_every_shipped_policy_and_seed_has_the_same_recipe():
+    models = [shipped_model_dir(f"ddpg-{cost}") for cost in COSTS]
+    seeds = sorted((models[0].parent / "seeds").glob("*-seed*"))
+    assert len(seeds) == 2 * len(COSTS), [s.name for s in seeds]
+    recipe = recipe_of(models[0])
+    for model in models + seeds:
+        assert recipe_of(model) == recipe, model
+    for model in seeds:
+        config = json.loads((model / "policy.json").read_text())
+        cost, seed = model.name.rsplit("-seed", 1)
+        assert config["training"]["ddpg"]["seed"] == int(seed) and config["training"]["ddpg"]["env"]["cost"] == cost
+        assert {f.name for f in model.iterdir()} == {"actor.onnx", "policy.json", "config.json", "log.csv"}
