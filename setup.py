@@ -3,6 +3,7 @@
 The ROS 2 wheels are an extra (``.[ros]``) so that a colcon build against a system ROS install
 never pulls a second rclpy from PyPI.
 """
+
 from glob import glob
 
 from setuptools import setup
@@ -12,21 +13,37 @@ PACKAGE = "formation_control"
 setup(
     name=PACKAGE,
     version="0.1.0",
-    packages=[PACKAGE, f"{PACKAGE}.controllers", f"{PACKAGE}.avoidance", f"{PACKAGE}.nodes", f"{PACKAGE}.policy",
-              f"{PACKAGE}.training", "sim_world"],
+    packages=[
+        PACKAGE,
+        f"{PACKAGE}.controllers",
+        f"{PACKAGE}.avoidance",
+        f"{PACKAGE}.nodes",
+        f"{PACKAGE}.policy",
+        f"{PACKAGE}.training",
+        "sim_world",
+    ],
     data_files=[
         ("share/ament_index/resource_index/packages", [f"resource/{PACKAGE}"]),
         (f"share/{PACKAGE}", ["package.xml"]),
         (f"share/{PACKAGE}/params", glob("params/*.yaml")),
         (f"share/{PACKAGE}/launch", glob("launch/*.launch.py")),
-        *[(f"share/{PACKAGE}/{d}", [f"{d}/actor.onnx", f"{d}/policy.json"]) for d in sorted(glob("models/*"))],
+        *[
+            (f"share/{PACKAGE}/{d}", [f"{d}/actor.onnx", f"{d}/policy.json"])
+            for d in sorted(glob("models/*"))
+        ],
     ],
     python_requires=">=3.10",
     install_requires=["numpy", "numba", "pyyaml", "matplotlib", "pillow", "tqdm", "onnxruntime"],
     extras_require={
         "ros": [
-            "ros-jazzy-rclpy[fastrtps]", "ros-jazzy-sensor-msgs", "ros-jazzy-geometry-msgs", "ros-jazzy-nav-msgs",
-            "ros-jazzy-visualization-msgs", "ros-jazzy-std-msgs", "ros-jazzy-rosgraph-msgs", "rosbags",
+            "ros-jazzy-rclpy[fastrtps]",
+            "ros-jazzy-sensor-msgs",
+            "ros-jazzy-geometry-msgs",
+            "ros-jazzy-nav-msgs",
+            "ros-jazzy-visualization-msgs",
+            "ros-jazzy-std-msgs",
+            "ros-jazzy-rosgraph-msgs",
+            "rosbags",
         ],
         # training only; deployment (the nodes, evaluate) runs the actor through onnxruntime
         "train": ["torch==2.13.0", "onnx", "onnxscript", "gymnasium", "pettingzoo"],

@@ -4,6 +4,7 @@ processes, lockstep steps/s of the whole trial for 4 and 8 followers, RSS per no
 Targets (issue 5): compute p99 <= 1 ms, scan -> cmd p99 <= 5 ms, controller node RSS <= 150 MB.
 Run alone: the figures are for this machine with nothing else running.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -52,9 +53,20 @@ def latency_s(controller: str, seconds: float) -> np.ndarray:
 
     from formation_control.nodes.probe import ControllerProbe
 
-    proc = subprocess.Popen([sys.executable, "-m", "formation_control.nodes.follower_controller_node", "--ros-args",
-                             "-r", "__ns:=/robot_0", "-p", f"controller:={controller}"],
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    proc = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "formation_control.nodes.follower_controller_node",
+            "--ros-args",
+            "-r",
+            "__ns:=/robot_0",
+            "-p",
+            f"controller:={controller}",
+        ],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
     rclpy.init()
     probe = ControllerProbe()
     try:
@@ -104,7 +116,10 @@ def lockstep_rate(followers: int, steps: int, controller: str) -> tuple[float, d
             stop.set()
             sampler.join()
         text = (Path(tmp) / "logs" / "sim_world.log").read_text()
-    stamps = {int(k): float(t) for t, k in re.findall(r"\[(\d+\.\d+)\] \[sim_world\]: step (\d+) done", text)}
+    stamps = {
+        int(k): float(t)
+        for t, k in re.findall(r"\[(\d+\.\d+)\] \[sim_world\]: step (\d+) done", text)
+    }
     first, last = min(stamps), max(stamps)
     return (last - first) / (stamps[last] - stamps[first]), peak
 
@@ -115,33 +130,48 @@ def pct(x: np.ndarray) -> str:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("--controller", default="ddpg-stream", help="controller of the nodes (default ddpg-stream)")
-    parser.add_argument("--steps", type=int, default=500, help="lockstep trial steps (default 500)")
+    parser.add_argument(
+        "--controller", default="ddpg-stream", help="controller of the nodes (default ddpg-stream)"
+    )
+    parser.add_argument(
+        "--steps", type=int, default=500, help="lockstep trial steps (default 500)"
+    )
     parser.add_argument("--json", help="write the figures to this file")
     args = parser.parse_args()
     os.environ.setdefault("ROS_DOMAIN_ID", str(150 + os.getpid() % 50))
     os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
     print(f"{datetime.now():%Y-%m-%d %H:%M}, {os.cpu_count()} cores, controller {args.controller}")
     compute = compute_times_s(args.controller, 2000, "python")
-    print(f"controller compute per step      {pct(compute)}   (avoidance_backend python, the default)")
+    print(
+        f"controller compute per step      {pct(compute)}   (avoidance_backend python, the default)"
+    )
     compute_numpy = compute_times_s(args.controller, 2000, "numpy")
     print(f"                                 {pct(compute_numpy)}   (avoidance_backend numpy)")
     compute_numba = compute_times_s(args.controller, 2000, "numba")
     print(f"                                 {pct(compute_numba)}   (avoidance_backend numba)")
     compute_cold = compute_times_s(args.controller, 300, "python", gap_s=0.05)
-    print(f"  with 50 ms between steps       {pct(compute_cold)}   (python; as in a 20 Hz node: cold caches)")
+    print(
+        f"  with 50 ms between steps       {pct(compute_cold)}   (python; as in a 20 Hz node: cold caches)"
+    )
     lat = latency_s(args.controller, 60.0)  # ~1200 commands: 12 above the p99
     print(f"scan -> cmd through DDS          {pct(lat)}")
-    figures = {"compute_p50_ms": 1e3 * np.percentile(compute, 50), "compute_p99_ms": 1e3 * np.percentile(compute, 99),
-               "compute_numpy_p99_ms": 1e3 * np.percentile(compute_numpy, 99),
-               "compute_numba_p99_ms": 1e3 * np.percentile(compute_numba, 99),
-               "compute_cold_p50_ms": 1e3 * np.percentile(compute_cold, 50),
-               "compute_cold_p99_ms": 1e3 * np.percentile(compute_cold, 99),
-               "latency_p50_ms": 1e3 * np.percentile(lat, 50), "latency_p99_ms": 1e3 * np.percentile(lat, 99)}
+    figures = {
+        "compute_p50_ms": 1e3 * np.percentile(compute, 50),
+        "compute_p99_ms": 1e3 * np.percentile(compute, 99),
+        "compute_numpy_p99_ms": 1e3 * np.percentile(compute_numpy, 99),
+        "compute_numba_p99_ms": 1e3 * np.percentile(compute_numba, 99),
+        "compute_cold_p50_ms": 1e3 * np.percentile(compute_cold, 50),
+        "compute_cold_p99_ms": 1e3 * np.percentile(compute_cold, 99),
+        "latency_p50_ms": 1e3 * np.percentile(lat, 50),
+        "latency_p99_ms": 1e3 * np.percentile(lat, 99),
+    }
     for n in (4, 8):
         rate, rss = lockstep_rate(n, args.steps, args.controller)
         print(f"lockstep trial, {n} followers     {rate:7.1f} steps/s")
-        print("  peak RSS per node process       " + ", ".join(f"{k} {v:.0f} MB" for k, v in sorted(rss.items())))
+        print(
+            "  peak RSS per node process       "
+            + ", ".join(f"{k} {v:.0f} MB" for k, v in sorted(rss.items()))
+        )
         figures[f"lockstep_steps_per_s_{n}"] = rate
         figures[f"rss_mb_{n}"] = rss
     if args.json:

@@ -1,5 +1,6 @@
 """Training figures on this machine: env steps/s, time per DDPG update and updates/s with 1
 and 2 torch threads, and the whole loop's rate. Run alone (nothing else on the cores)."""
+
 from __future__ import annotations
 
 import argparse
@@ -42,13 +43,22 @@ def update_time_s(cfg: DDPGConfig, threads: int, n: int) -> float:
     opt_a, opt_c = torch.optim.Adam(actor.parameters()), torch.optim.Adam(critic.parameters())
     rng = np.random.default_rng(0)
     buf = ReplayBuffer(100_000, width, 2)
-    buf.add(rng.normal(size=(100_000, width)).astype(np.float32), rng.uniform(-1, 1, (100_000, 2)),
-            rng.normal(size=100_000), rng.normal(size=(100_000, width)).astype(np.float32), np.zeros(100_000))
+    buf.add(
+        rng.normal(size=(100_000, width)).astype(np.float32),
+        rng.uniform(-1, 1, (100_000, 2)),
+        rng.normal(size=100_000),
+        rng.normal(size=(100_000, width)).astype(np.float32),
+        np.zeros(100_000),
+    )
     for _ in range(20):
-        ddpg_update(cfg, buf.sample(rng, cfg.batch_size), actor, critic, actor_t, critic_t, opt_a, opt_c)
+        ddpg_update(
+            cfg, buf.sample(rng, cfg.batch_size), actor, critic, actor_t, critic_t, opt_a, opt_c
+        )
     t0 = time.perf_counter()
     for _ in range(n):
-        ddpg_update(cfg, buf.sample(rng, cfg.batch_size), actor, critic, actor_t, critic_t, opt_a, opt_c)
+        ddpg_update(
+            cfg, buf.sample(rng, cfg.batch_size), actor, critic, actor_t, critic_t, opt_a, opt_c
+        )
     return (time.perf_counter() - t0) / n
 
 
@@ -67,16 +77,25 @@ def main() -> None:
     cfg = DDPGConfig()
     per_step = cfg.env.n_worlds * WorldParams().n_followers
     figures = {}
-    print(f"DDPG defaults: {cfg.env.n_worlds} worlds x 4 followers = {per_step} transitions per env step, "
-          f"batch {cfg.batch_size}, {cfg.updates_per_step} update per env step")
+    print(
+        f"DDPG defaults: {cfg.env.n_worlds} worlds x 4 followers = {per_step} transitions per env step, "
+        f"batch {cfg.batch_size}, {cfg.updates_per_step} update per env step"
+    )
     for threads in (1, 2):
         env = env_rate(cfg, threads, 500)
         upd = update_time_s(cfg, threads, 300)
         loop = loop_rate(cfg, threads, 1500)
-        figures[f"threads_{threads}"] = {"env_steps_per_s": env, "transitions_per_s": env * per_step,
-                                         "update_ms": 1e3 * upd, "updates_per_s": 1 / upd, "loop_env_steps_per_s": loop}
-        print(f"threads {threads}: env {env:7.0f} steps/s ({env * per_step:8.0f} transitions/s)   "
-              f"update {1e3 * upd:6.2f} ms ({1 / upd:5.0f} updates/s)   whole loop {loop:5.1f} env steps/s")
+        figures[f"threads_{threads}"] = {
+            "env_steps_per_s": env,
+            "transitions_per_s": env * per_step,
+            "update_ms": 1e3 * upd,
+            "updates_per_s": 1 / upd,
+            "loop_env_steps_per_s": loop,
+        }
+        print(
+            f"threads {threads}: env {env:7.0f} steps/s ({env * per_step:8.0f} transitions/s)   "
+            f"update {1e3 * upd:6.2f} ms ({1 / upd:5.0f} updates/s)   whole loop {loop:5.1f} env steps/s"
+        )
     if args.json:
         Path(args.json).write_text(json.dumps(figures, indent=2, sort_keys=True) + "\n")
 

@@ -3,6 +3,7 @@
 Prints a table and, with --json FILE, writes {"agent_steps_per_s": {"1": ..., "64": ..., "512": ...}}.
 One agent-step = one follower advanced one dt with its full measurement (lidar + range/bearing).
 """
+
 from __future__ import annotations
 
 import argparse
@@ -33,7 +34,9 @@ def bench(n_worlds: int, seconds: float) -> float:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--json", help="write the figures to this file")
-    parser.add_argument("--seconds", type=float, default=3.0, help="time per batch size (default 3 s)")
+    parser.add_argument(
+        "--seconds", type=float, default=3.0, help="time per batch size (default 3 s)"
+    )
     args = parser.parse_args()
     rates = {str(n): bench(n, args.seconds) for n in (1, 64, 512)}
     print(f"{'n_worlds':>9} {'agent-steps/s':>15}")

@@ -4,6 +4,7 @@ Random discs (radius U(0.1, 0.5) m, surface 0.2-0.7 m ahead within +/-60 deg) se
 origin with sigma = 0.2 m range noise; prints the median and mean absolute error of the centre
 and the radius of both estimators, and how often each falls back to the default cylinder.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -33,8 +34,10 @@ def main() -> None:
     true = cast(np.zeros((n, 1, 2)), np.zeros((n, 1)), centre[:, None], radius[:, None], 0.0, geom)
     noisy = finalize_returns(true, args.noise * rng.standard_normal(true.shape), geom)
     print(f"{n} discs, lidar noise {args.noise} m")
-    print(f"{'estimator':<10} {'centre err median':>18} {'centre err mean':>16} {'radius err median':>18} "
-          f"{'radius err mean':>16} {'default used':>13}")
+    print(
+        f"{'estimator':<10} {'centre err median':>18} {'centre err mean':>16} {'radius err median':>18} "
+        f"{'radius err mean':>16} {'default used':>13}"
+    )
     for fit in ("triangle", "lsq"):
         p = AvoidanceParams(circle_fit=fit)
         iv = find_intervals(noisy, geom.angles_rad, p.detect_range_m, p.gap_beams)
@@ -46,8 +49,10 @@ def main() -> None:
         ce = np.hypot(*(est_c - centre[seen]).T)
         re = np.abs(est_r - radius[seen])
         fallback = 1.0 - cyl.fitted[np.arange(n), 0, side][seen].mean()
-        print(f"{fit:<10} {np.median(ce):>17.3f}m {ce.mean():>15.3f}m {np.median(re):>17.3f}m {re.mean():>15.3f}m "
-              f"{100 * fallback:>12.1f}%")
+        print(
+            f"{fit:<10} {np.median(ce):>17.3f}m {ce.mean():>15.3f}m {np.median(re):>17.3f}m {re.mean():>15.3f}m "
+            f"{100 * fallback:>12.1f}%"
+        )
 
 
 if __name__ == "__main__":

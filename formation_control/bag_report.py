@@ -5,6 +5,7 @@ Step k pairs every follower's ``odom`` stamped t_k with ``/navigator/odom`` stam
 contact flags of every step (bit 1 an obstacle, bit 2 another follower), and the obstacle
 markers of ``/world/markers`` stamped t_k the obstacles for the clearance at t_k.
 """
+
 from __future__ import annotations
 
 from collections import defaultdict
@@ -40,27 +41,43 @@ def read_trial(bag: Path) -> dict:
             if conn.topic.endswith("/odom") or conn.topic in ("/world/contacts", "/world/markers"):
                 msg = reader.deserialize(raw, conn.msgtype)
                 if conn.topic == "/world/markers":
-                    present = [mk for mk in msg.markers if mk.ns == "obstacles" and mk.action == 0]  # 0 = ADD
+                    present = [
+                        mk for mk in msg.markers if mk.ns == "obstacles" and mk.action == 0
+                    ]  # 0 = ADD
                     if msg.markers:
-                        obstacles[_stamp(msg.markers[0])] = [(mk.pose.position.x, mk.pose.position.y, mk.scale.x / 2)
-                                                             for mk in present]
+                        obstacles[_stamp(msg.markers[0])] = [
+                            (mk.pose.position.x, mk.pose.position.y, mk.scale.x / 2)
+                            for mk in present
+                        ]
                 elif conn.topic == "/navigator/odom":
                     navigator[_stamp(msg)] = (msg.pose.pose.position.x, msg.pose.pose.position.y)
                 elif conn.topic == "/world/contacts":
                     contacts.append(list(msg.data))
                 else:
                     i = int(conn.topic.split("/")[1].split("_")[1])
-                    followers[_stamp(msg)][i] = (msg.pose.pose.position.x, msg.pose.pose.position.y)
-    return {"followers": dict(followers), "navigator": navigator, "obstacles": obstacles, "contacts": contacts,
-            "counts": dict(counts)}
+                    followers[_stamp(msg)][i] = (
+                        msg.pose.pose.position.x,
+                        msg.pose.pose.position.y,
+                    )
+    return {
+        "followers": dict(followers),
+        "navigator": navigator,
+        "obstacles": obstacles,
+        "contacts": contacts,
+        "counts": dict(counts),
+    }
 
 
 def trial_arrays(trial: dict) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Matched steps: followers (K, F, 2), navigator (K, 2), and all contact flags (T, F)
     (bit 1 an obstacle, bit 2 another follower)."""
     n = 1 + max(i for per in trial["followers"].values() for i in per)
-    stamps = sorted(t for t, per in trial["followers"].items() if t in trial["navigator"] and len(per) == n)
-    fol = np.array([[trial["followers"][t][i] for i in range(n)] for t in stamps]).reshape(-1, n, 2)
+    stamps = sorted(
+        t for t, per in trial["followers"].items() if t in trial["navigator"] and len(per) == n
+    )
+    fol = np.array([[trial["followers"][t][i] for i in range(n)] for t in stamps]).reshape(
+        -1, n, 2
+    )
     nav = np.array([trial["navigator"][t] for t in stamps]).reshape(-1, 2)
     return fol, nav, np.array(trial["contacts"], dtype=np.uint8).reshape(-1, n)
 

@@ -1,10 +1,11 @@
 """``formation-control``: one entry point, one subcommand per job."""
+
 from __future__ import annotations
 
 import argparse
-from dataclasses import replace
 import json
 import sys
+from dataclasses import replace
 from pathlib import Path
 
 from formation_control.avoidance.costs import COSTS
@@ -22,7 +23,11 @@ PAPER_PROTOCOL = {"episodes": 100, "steps": 2500, "seed0": 0}
 
 def world_params(path: str | None) -> WorldParams:
     """Paper defaults, or the ``sim_world`` section of a params YAML file."""
-    return WorldParams() if path is None else load_yaml(WorldParams, path, "sim_world", ignore=SIM_NODE_KEYS)
+    return (
+        WorldParams()
+        if path is None
+        else load_yaml(WorldParams, path, "sim_world", ignore=SIM_NODE_KEYS)
+    )
 
 
 def write_json(path: Path, data: dict) -> None:
@@ -41,11 +46,19 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     seeds = list(range(args.seed, args.seed + args.episodes))
-    with tqdm(total=args.steps, desc=f"simulate {args.controller}", unit="step", disable=None) as bar:
-        metrics, rec = run_episodes(params, factory, seeds, args.steps, record_world=0, on_step=bar.update)
+    with tqdm(
+        total=args.steps, desc=f"simulate {args.controller}", unit="step", disable=None
+    ) as bar:
+        metrics, rec = run_episodes(
+            params, factory, seeds, args.steps, record_world=0, on_step=bar.update
+        )
     result = {k: round(v, 6) for k, v in metrics.result().items()}
     write_json(out / "metrics.json", result)
-    plot_trajectories(rec, out / "trajectories.png", title=f"{args.controller}, seed {args.seed}, {args.steps} steps")
+    plot_trajectories(
+        rec,
+        out / "trajectories.png",
+        title=f"{args.controller}, seed {args.seed}, {args.steps} steps",
+    )
     if not args.no_gif:
         animate_episode(rec, out / "episode.gif", params.dt_s)
     print(json.dumps(result, indent=2, sort_keys=True))
@@ -53,8 +66,9 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     return 0
 
 
-def evaluate_method(params: WorldParams, name: str, proto: dict, record: int | None = None,
-                    label: str = "") -> tuple[dict[str, float], object]:
+def evaluate_method(
+    params: WorldParams, name: str, proto: dict, record: int | None = None, label: str = ""
+) -> tuple[dict[str, float], object]:
     """One method on the protocol's worlds: (rounded metrics, recording of world ``record`` or None)."""
     from tqdm import tqdm
 
@@ -63,7 +77,9 @@ def evaluate_method(params: WorldParams, name: str, proto: dict, record: int | N
     factory = controller_factory(name, params)
     seeds = list(range(proto["seed0"], proto["seed0"] + proto["episodes"]))
     with tqdm(total=proto["steps"], desc=label or name, unit="step", disable=None) as bar:
-        metrics, rec = run_episodes(params, factory, seeds, proto["steps"], record_world=record, on_step=bar.update)
+        metrics, rec = run_episodes(
+            params, factory, seeds, proto["steps"], record_world=record, on_step=bar.update
+        )
     return {k: round(v, 6) for k, v in metrics.result().items()}, rec
 
 
@@ -89,8 +105,13 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
         cells = tuple(c.strip() for c in args.cells.split(",")) if args.cells else None
         from formation_control.encounters import run_encounters
 
-        report = run_robustness(params, methods, lambda p, m: evaluate_method(p, m, proto, label=m)[0], proto,
-                                **({"cells": cells} if cells else {}))
+        report = run_robustness(
+            params,
+            methods,
+            lambda p, m: evaluate_method(p, m, proto, label=m)[0],
+            proto,
+            **({"cells": cells} if cells else {}),
+        )
         report["encounters"] = run_encounters(params, methods, controller_factory)
         for cell, data in report["cells"].items():
             print(f"cell {cell}")
@@ -107,8 +128,13 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
     results, recordings = {}, {}
     for name in methods:
         results[name], recordings[name] = evaluate_method(params, name, proto, record)
-    protocol = {**proto, "protocol": args.protocol, "noise_scale": params.noise_scale,
-                "lidar_noise_std_m": params.lidar_noise_std_m, "n_followers": params.n_followers}
+    protocol = {
+        **proto,
+        "protocol": args.protocol,
+        "noise_scale": params.noise_scale,
+        "lidar_noise_std_m": params.lidar_noise_std_m,
+        "n_followers": params.n_followers,
+    }
     report = {"methods": results, "protocol": protocol}
     print(format_table(results))
     if args.json:
@@ -119,7 +145,9 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
         from formation_control.results import write_figures, write_results_md
 
         md = Path(args.results_md)
-        figures = write_figures(md.parent / "img" / "results", recordings, params.dt_s, proto["seed0"])
+        figures = write_figures(
+            md.parent / "img" / "results", recordings, params.dt_s, proto["seed0"]
+        )
         write_results_md(md, report, command=command, figures=figures)
         print(f"wrote {args.results_md}")
     return 0
@@ -129,7 +157,10 @@ def format_table(results: dict[str, dict[str, float]]) -> str:
     """A fixed-width table of the metrics, one row per method."""
     width = max([20, *(len(n) + 2 for n in results)])
     head = f"{'method':<{width}}" + "".join(f"{k:>{len(k) + 2}}" for k in METRIC_KEYS)
-    rows = [f"{name:<{width}}" + "".join(f"{r[k]:>{len(k) + 2}.4f}" for k in METRIC_KEYS) for name, r in results.items()]
+    rows = [
+        f"{name:<{width}}" + "".join(f"{r[k]:>{len(k) + 2}.4f}" for k in METRIC_KEYS)
+        for name, r in results.items()
+    ]
     return "\n".join([head, *rows])
 
 
@@ -141,11 +172,30 @@ def cmd_train(args: argparse.Namespace) -> int:
         raise ValueError(f"{out} is not empty (pass --overwrite to replace its run)")
     base = recipe(args.recipe)
     steps = args.steps or base.total_env_steps
-    env = replace(base.env, cost=args.cost, n_worlds=args.worlds, tracking_weight=args.tracking_weight)
-    cfg = replace(base, seed=args.seed, env=env, head=args.head, total_env_steps=steps, threads=args.threads,
-                  learning_starts=min(base.learning_starts, steps // 4), actor_starts=min(base.actor_starts, steps // 2))
-    summary = train(cfg, out, world_params(args.params), command=" ".join(["formation-control", *sys.argv[1:]]))
-    print(json.dumps({k: summary[k] for k in ("wall_s", "updates", "episodes", "transitions", "export_max_abs_diff")}))
+    env = replace(
+        base.env, cost=args.cost, n_worlds=args.worlds, tracking_weight=args.tracking_weight
+    )
+    cfg = replace(
+        base,
+        seed=args.seed,
+        env=env,
+        head=args.head,
+        total_env_steps=steps,
+        threads=args.threads,
+        learning_starts=min(base.learning_starts, steps // 4),
+        actor_starts=min(base.actor_starts, steps // 2),
+    )
+    summary = train(
+        cfg, out, world_params(args.params), command=" ".join(["formation-control", *sys.argv[1:]])
+    )
+    print(
+        json.dumps(
+            {
+                k: summary[k]
+                for k in ("wall_s", "updates", "episodes", "transitions", "export_max_abs_diff")
+            }
+        )
+    )
     print(f"wrote {out}/log.csv, checkpoint.pt, actor.onnx, policy.json, config.json")
     return 0
 
@@ -154,26 +204,48 @@ def cmd_demo(args: argparse.Namespace) -> int:
     from formation_control.bag_report import report, trial_arrays
     from formation_control.demo import run_trial
     from formation_control.plots import plot_trial
-
     from formation_control.profiles import NOISE_PROFILES
     from sim_world.scenario import formation_slots
 
     out = Path(args.out)
     try:
-        bag = run_trial(args.followers, args.steps, args.seed, out, args.controller, args.timeout,
-                        args.command_interface, args.mode, noise=args.noise)
+        bag = run_trial(
+            args.followers,
+            args.steps,
+            args.seed,
+            out,
+            args.controller,
+            args.timeout,
+            args.command_interface,
+            args.mode,
+            noise=args.noise,
+        )
     except RuntimeError as exc:
         print(f"formation-control demo: error: {exc}", file=sys.stderr)
         return 1
     metrics, trial = report(bag)
     scale, lidar_m = NOISE_PROFILES[args.noise]
-    write_json(out / "metrics.json", {**{k: round(v, 6) for k, v in metrics.items()}, "noise_profile": args.noise,
-                                      "noise_scale": scale, "lidar_noise_std_m": lidar_m})
+    write_json(
+        out / "metrics.json",
+        {
+            **{k: round(v, 6) for k, v in metrics.items()},
+            "noise_profile": args.noise,
+            "noise_scale": scale,
+            "lidar_noise_std_m": lidar_m,
+        },
+    )
     fol, nav, contacts = trial_arrays(trial)
     slots = formation_slots(WorldParams(n_followers=args.followers, slot_angles_deg=()))
-    plot_trial(fol, nav, out / "trajectories.png", obstacles=list(trial["obstacles"].values()), contacts=contacts,
-               slots_m=slots, title=f"ROS trial: {args.controller}, seed {args.seed}, noise '{args.noise}' "
-                                    f"(process x{scale:g}, lidar {lidar_m:g} m), {args.steps} steps")
+    plot_trial(
+        fol,
+        nav,
+        out / "trajectories.png",
+        obstacles=list(trial["obstacles"].values()),
+        contacts=contacts,
+        slots_m=slots,
+        title=f"ROS trial: {args.controller}, seed {args.seed}, noise '{args.noise}' "
+        f"(process x{scale:g}, lidar {lidar_m:g} m), {args.steps} steps",
+    )
     print(json.dumps(metrics, indent=2, sort_keys=True))
     print(f"wrote {bag}/, {out}/metrics.json, {out}/trajectories.png")
     return 0
@@ -192,73 +264,180 @@ def cmd_bag_report(args: argparse.Namespace) -> int:
 
 def method_name(name: str) -> str:
     if not is_method(name):
-        raise argparse.ArgumentTypeError(f"'{name}' is not one of {', '.join(METHODS)} nor a model directory")
+        raise argparse.ArgumentTypeError(
+            f"'{name}' is not one of {', '.join(METHODS)} nor a model directory"
+        )
     return name
 
 
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="formation-control", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
-    sim = sub.add_parser("simulate", help="run the offline simulator with a controller; write metrics and plots")
-    sim.add_argument("--controller", default="tracking", type=method_name,
-                     help=f"{', '.join(METHODS)}, or a model directory (default: tracking)")
-    sim.add_argument("--steps", type=int, default=500, help="steps per episode, dt = 0.1 s (default: 500)")
-    sim.add_argument("--seed", type=int, default=0, help="world seed of the first episode (default: 0)")
-    sim.add_argument("--episodes", type=int, default=1, help="episodes, seeds seed..seed+N-1; plots show the first (default: 1)")
-    sim.add_argument("--params", help="params YAML (ROS layout, section 'sim_world'); default: paper settings")
-    sim.add_argument("--out", required=True, help="output directory for metrics.json, trajectories.png, episode.gif")
+    sim = sub.add_parser(
+        "simulate", help="run the offline simulator with a controller; write metrics and plots"
+    )
+    sim.add_argument(
+        "--controller",
+        default="tracking",
+        type=method_name,
+        help=f"{', '.join(METHODS)}, or a model directory (default: tracking)",
+    )
+    sim.add_argument(
+        "--steps", type=int, default=500, help="steps per episode, dt = 0.1 s (default: 500)"
+    )
+    sim.add_argument(
+        "--seed", type=int, default=0, help="world seed of the first episode (default: 0)"
+    )
+    sim.add_argument(
+        "--episodes",
+        type=int,
+        default=1,
+        help="episodes, seeds seed..seed+N-1; plots show the first (default: 1)",
+    )
+    sim.add_argument(
+        "--params", help="params YAML (ROS layout, section 'sim_world'); default: paper settings"
+    )
+    sim.add_argument(
+        "--out",
+        required=True,
+        help="output directory for metrics.json, trajectories.png, episode.gif",
+    )
     sim.add_argument("--no-gif", action="store_true", help="skip the animated GIF")
     sim.set_defaults(func=cmd_simulate)
-    ev = sub.add_parser("evaluate", help="run methods on the same worlds and report the paper's metrics")
-    ev.add_argument("--methods", default=",".join(METHODS),
-                    help=f"comma-separated methods or model directories (default: {','.join(METHODS)})")
-    ev.add_argument("--protocol", choices=("paper", "robustness", "custom"), default="custom",
-                    help="'paper' = 100 episodes x 2500 steps, seeds 0..99 (paper-notes §7); 'robustness' = 50 episodes "
-                         "x 2500 steps, seeds 0..49, in each cell of noise x density (docs/RESULTS.md); default custom")
-    ev.add_argument("--cells", help="robustness protocol: only these cells, comma-separated (default: all seven)")
+    ev = sub.add_parser(
+        "evaluate", help="run methods on the same worlds and report the paper's metrics"
+    )
+    ev.add_argument(
+        "--methods",
+        default=",".join(METHODS),
+        help=f"comma-separated methods or model directories (default: {','.join(METHODS)})",
+    )
+    ev.add_argument(
+        "--protocol",
+        choices=("paper", "robustness", "custom"),
+        default="custom",
+        help="'paper' = 100 episodes x 2500 steps, seeds 0..99 (paper-notes §7); 'robustness' = 50 episodes "
+        "x 2500 steps, seeds 0..49, in each cell of noise x density (docs/RESULTS.md); default custom",
+    )
+    ev.add_argument(
+        "--cells",
+        help="robustness protocol: only these cells, comma-separated (default: all seven)",
+    )
     ev.add_argument("--episodes", type=int, help="episodes per method (custom default 10)")
     ev.add_argument("--steps", type=int, help="steps per episode (custom default 500)")
-    ev.add_argument("--seed0", type=int, help="first world seed; episodes use seed0..seed0+N-1 (default 0)")
-    ev.add_argument("--params", help="params YAML (ROS layout, section 'sim_world'); default: paper settings")
+    ev.add_argument(
+        "--seed0", type=int, help="first world seed; episodes use seed0..seed0+N-1 (default 0)"
+    )
+    ev.add_argument(
+        "--params", help="params YAML (ROS layout, section 'sim_world'); default: paper settings"
+    )
     ev.add_argument("--json", help="write the results to this JSON file")
-    ev.add_argument("--results-md", help="regenerate this Markdown results page (e.g. docs/RESULTS.md)")
+    ev.add_argument(
+        "--results-md", help="regenerate this Markdown results page (e.g. docs/RESULTS.md)"
+    )
     ev.set_defaults(func=cmd_evaluate)
-    demo = sub.add_parser("demo", help="run the distributed ROS trial (one process per node), record a bag, report")
+    demo = sub.add_parser(
+        "demo", help="run the distributed ROS trial (one process per node), record a bag, report"
+    )
     demo.add_argument("--followers", type=int, default=4, help="number of followers (default 4)")
     demo.add_argument("--steps", type=int, default=1000, help="lockstep steps (default 1000)")
     demo.add_argument("--seed", type=int, default=0, help="world seed (default 0)")
-    demo.add_argument("--controller", default="ddpg-stream", choices=METHODS,
-                      help="controller run by every follower_controller node (default ddpg-stream, the shipped policy)")
-    demo.add_argument("--command-interface", choices=("accel", "vel"), default="accel",
-                      help="the simulator reads cmd_accel (AccelStamped, default) or cmd_vel (Twist)")
-    demo.add_argument("--mode", choices=("lockstep", "realtime"), default="lockstep",
-                      help="lockstep (default: deterministic, faster than real time) or realtime (10 Hz wall clock)")
-    demo.add_argument("--noise", choices=("noiseless", "low", "paper"), default="low",
-                      help="noise profile of the world (default low: process-noise scale 0.25, lidar 0.05 m; paper: "
-                           "the paper's 1.0 and 0.2 m)")
-    demo.add_argument("--timeout", type=float, default=1800.0, help="give up after this many seconds (default 1800)")
-    demo.add_argument("--out", required=True, help="output directory: bag/, metrics.json, trajectories.png, logs/")
+    demo.add_argument(
+        "--controller",
+        default="ddpg-stream",
+        choices=METHODS,
+        help="controller run by every follower_controller node (default ddpg-stream, the shipped policy)",
+    )
+    demo.add_argument(
+        "--command-interface",
+        choices=("accel", "vel"),
+        default="accel",
+        help="the simulator reads cmd_accel (AccelStamped, default) or cmd_vel (Twist)",
+    )
+    demo.add_argument(
+        "--mode",
+        choices=("lockstep", "realtime"),
+        default="lockstep",
+        help="lockstep (default: deterministic, faster than real time) or realtime (10 Hz wall clock)",
+    )
+    demo.add_argument(
+        "--noise",
+        choices=("noiseless", "low", "paper"),
+        default="low",
+        help="noise profile of the world (default low: process-noise scale 0.25, lidar 0.05 m; paper: "
+        "the paper's 1.0 and 0.2 m)",
+    )
+    demo.add_argument(
+        "--timeout",
+        type=float,
+        default=1800.0,
+        help="give up after this many seconds (default 1800)",
+    )
+    demo.add_argument(
+        "--out",
+        required=True,
+        help="output directory: bag/, metrics.json, trajectories.png, logs/",
+    )
     demo.set_defaults(func=cmd_demo)
-    tr = sub.add_parser("train", help="train a DDPG policy with one avoidance cost; export it to ONNX")
+    tr = sub.add_parser(
+        "train", help="train a DDPG policy with one avoidance cost; export it to ONNX"
+    )
     tr.add_argument("--cost", required=True, choices=COSTS, help="avoidance cost in the reward")
-    tr.add_argument("--seed", type=int, default=0, help="seed of worlds, networks, noise and sampling (default 0)")
-    tr.add_argument("--out", required=True, help="run directory: log.csv, checkpoint.pt, actor.onnx, policy.json, config.json")
-    tr.add_argument("--steps", type=int, help=f"vector env steps (default {DDPGConfig().total_env_steps})")
+    tr.add_argument(
+        "--seed",
+        type=int,
+        default=0,
+        help="seed of worlds, networks, noise and sampling (default 0)",
+    )
+    tr.add_argument(
+        "--out",
+        required=True,
+        help="run directory: log.csv, checkpoint.pt, actor.onnx, policy.json, config.json",
+    )
+    tr.add_argument(
+        "--steps", type=int, help=f"vector env steps (default {DDPGConfig().total_env_steps})"
+    )
     tr.add_argument("--worlds", type=int, default=16, help="worlds stepped together (default 16)")
-    tr.add_argument("--recipe", choices=RECIPES, default="robust",
-                    help="robust (default: residual on stream-controller, randomised noise and density, contact cost) "
-                         "or paper (the actor alone, the paper's reward and world); docs/TRAINING.md")
-    tr.add_argument("--head", choices=("softmax", "tanh"), default=DDPGConfig().head,
-                    help="actor head: tanh (default) or softmax (the paper; needs --recipe paper)")
-    tr.add_argument("--tracking-weight", type=float, default=EnvParams().tracking_weight,
-                    help=f"Q_e = w I in the tracking cost (default {EnvParams().tracking_weight})")
-    tr.add_argument("--threads", type=int, default=1, help="torch and numba threads (default 1; see bench/bench_train.py)")
-    tr.add_argument("--params", help="params YAML (ROS layout, section 'sim_world'); default: paper settings")
-    tr.add_argument("--overwrite", action="store_true", help="replace the run in a non-empty --out")
+    tr.add_argument(
+        "--recipe",
+        choices=RECIPES,
+        default="robust",
+        help="robust (default: residual on stream-controller, randomised noise and density, contact cost) "
+        "or paper (the actor alone, the paper's reward and world); docs/TRAINING.md",
+    )
+    tr.add_argument(
+        "--head",
+        choices=("softmax", "tanh"),
+        default=DDPGConfig().head,
+        help="actor head: tanh (default) or softmax (the paper; needs --recipe paper)",
+    )
+    tr.add_argument(
+        "--tracking-weight",
+        type=float,
+        default=EnvParams().tracking_weight,
+        help=f"Q_e = w I in the tracking cost (default {EnvParams().tracking_weight})",
+    )
+    tr.add_argument(
+        "--threads",
+        type=int,
+        default=1,
+        help="torch and numba threads (default 1; see bench/bench_train.py)",
+    )
+    tr.add_argument(
+        "--params", help="params YAML (ROS layout, section 'sim_world'); default: paper settings"
+    )
+    tr.add_argument(
+        "--overwrite", action="store_true", help="replace the run in a non-empty --out"
+    )
     tr.set_defaults(func=cmd_train)
-    br = sub.add_parser("bag-report", help="the paper's metrics of a recorded trial (needs no ROS install)")
+    br = sub.add_parser(
+        "bag-report", help="the paper's metrics of a recorded trial (needs no ROS install)"
+    )
     br.add_argument("bag", help="rosbag2 directory (MCAP)")
-    br.add_argument("--params", help="params YAML of the trial's world (for slots); default: evenly spaced slots")
+    br.add_argument(
+        "--params",
+        help="params YAML of the trial's world (for slots); default: evenly spaced slots",
+    )
     br.add_argument("--json", help="write the metrics to this JSON file")
     br.set_defaults(func=cmd_bag_report)
     return parser

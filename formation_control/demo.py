@@ -4,6 +4,7 @@ Starts the recorder, the navigator, one follower_controller per robot (namespace
 and the simulator in lockstep; waits for the simulator to finish its steps; stops everything
 with SIGINT (the recorder closes its bag); then computes the metrics from the bag.
 """
+
 from __future__ import annotations
 
 import os
@@ -23,8 +24,17 @@ def node_cmd(module: str, *ros_args: str) -> list[str]:
     return [sys.executable, "-m", f"formation_control.nodes.{module}", "--ros-args", *ros_args]
 
 
-def run_trial(followers: int, steps: int, seed: int, out: Path, controller: str, timeout_s: float,
-              command_interface: str = "accel", mode: str = "lockstep", noise: str | None = None) -> Path:
+def run_trial(
+    followers: int,
+    steps: int,
+    seed: int,
+    out: Path,
+    controller: str,
+    timeout_s: float,
+    command_interface: str = "accel",
+    mode: str = "lockstep",
+    noise: str | None = None,
+) -> Path:
     """Run the trial; returns the bag path. Raises RuntimeError with a one-line reason.
     ``command_interface``: the simulator drives the robots from 'accel' (cmd_accel) or 'vel' (cmd_vel);
     ``mode``: the simulator's 'lockstep' or 'realtime' (10 Hz wall clock); ``noise``: a named
@@ -38,44 +48,98 @@ def run_trial(followers: int, steps: int, seed: int, out: Path, controller: str,
     logs = out / "logs"
     logs.mkdir(exist_ok=True)
     slots = [360.0 * i / followers for i in range(followers)]
-    slot_arg = ["-p", f"slot_angles_deg:={slots}".replace(" ", "")]  # the world's, and every controller's table
+    slot_arg = [
+        "-p",
+        f"slot_angles_deg:={slots}".replace(" ", ""),
+    ]  # the world's, and every controller's table
     world = ["-p", f"n_followers:={followers}", *slot_arg]
     noise_args = []
     if noise is not None:
         scale, lidar_m = NOISE_PROFILES[noise]
-        noise_args = ["-p", f"noise_scale:={float(scale)}", "-p", f"lidar_noise_std_m:={float(lidar_m)}"]
+        noise_args = [
+            "-p",
+            f"noise_scale:={float(scale)}",
+            "-p",
+            f"lidar_noise_std_m:={float(lidar_m)}",
+        ]
     procs: dict[str, subprocess.Popen] = {}
 
     def start(name: str, cmd: list[str]) -> None:
-        procs[name] = subprocess.Popen(cmd, env=env, stdout=open(logs / f"{name}.log", "w"), stderr=subprocess.STDOUT)
+        procs[name] = subprocess.Popen(
+            cmd, env=env, stdout=open(logs / f"{name}.log", "w"), stderr=subprocess.STDOUT
+        )
 
     try:
-        start("trial_recorder", node_cmd("trial_recorder_node", "-p", f"bag_path:={bag}", "-p", f"n_followers:={followers}",
-                                         "-p", "use_sim_time:=true"))
+        start(
+            "trial_recorder",
+            node_cmd(
+                "trial_recorder_node",
+                "-p",
+                f"bag_path:={bag}",
+                "-p",
+                f"n_followers:={followers}",
+                "-p",
+                "use_sim_time:=true",
+            ),
+        )
         start("navigator", node_cmd("navigator_node", "-p", f"world_seed:={seed}", *world))
         for i in range(followers):
-            start(f"robot_{i}", node_cmd("follower_controller_node", "-r", f"__ns:=/robot_{i}", "-p", f"robot_index:={i}",
-                                         *slot_arg, "-p", f"controller:={controller}",
-                                         "-p", "use_sim_time:=true"))
-        start("sim_world", node_cmd("sim_world_node", "-p", f"world_seed:={seed}", "-p", f"steps:={steps}",
-                                    "-p", "min_scan_subscribers:=2", "-p", "wait_for_recorder:=true",
-                                    "-p", f"command_interface:={command_interface}", "-p", f"mode:={mode}", *world,
-                                    *noise_args))
+            start(
+                f"robot_{i}",
+                node_cmd(
+                    "follower_controller_node",
+                    "-r",
+                    f"__ns:=/robot_{i}",
+                    "-p",
+                    f"robot_index:={i}",
+                    *slot_arg,
+                    "-p",
+                    f"controller:={controller}",
+                    "-p",
+                    "use_sim_time:=true",
+                ),
+            )
+        start(
+            "sim_world",
+            node_cmd(
+                "sim_world_node",
+                "-p",
+                f"world_seed:={seed}",
+                "-p",
+                f"steps:={steps}",
+                "-p",
+                "min_scan_subscribers:=2",
+                "-p",
+                "wait_for_recorder:=true",
+                "-p",
+                f"command_interface:={command_interface}",
+                "-p",
+                f"mode:={mode}",
+                *world,
+                *noise_args,
+            ),
+        )
         sim = procs["sim_world"]
         t0 = time.monotonic()
         with tqdm(total=steps, desc="ROS trial", unit="step", disable=None) as bar:
             while sim.poll() is None:
                 for name, p in procs.items():
                     if p.poll() is not None and name != "sim_world":
-                        raise RuntimeError(f"node {name} exited with code {p.returncode} (see {logs / name}.log)")
+                        raise RuntimeError(
+                            f"node {name} exited with code {p.returncode} (see {logs / name}.log)"
+                        )
                 if time.monotonic() - t0 > timeout_s:
-                    raise RuntimeError(f"trial did not finish within {timeout_s:.0f} s (see {logs})")
+                    raise RuntimeError(
+                        f"trial did not finish within {timeout_s:.0f} s (see {logs})"
+                    )
                 bar.n = min(steps, _steps_logged(logs / "sim_world.log"))
                 bar.refresh()
                 time.sleep(0.2)
             bar.n = steps
         if sim.returncode != 0:
-            raise RuntimeError(f"sim_world exited with code {sim.returncode} (see {logs / 'sim_world.log'})")
+            raise RuntimeError(
+                f"sim_world exited with code {sim.returncode} (see {logs / 'sim_world.log'})"
+            )
     finally:
         for p in procs.values():
             if p.poll() is None:

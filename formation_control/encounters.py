@@ -7,6 +7,7 @@ the scene. A scene passes when the closest approach (footprint to obstacle surfa
 footprint to footprint) is at least ``MIN_CLEARANCE_M`` and the mean tracking error over the
 last ``SETTLE_STEPS`` is under ``SLOT_TOLERANCE_M``.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
@@ -38,20 +39,40 @@ SCENES = (
     Scene("head-on", ((5.1, 0.0, 0.3),), notes="a 0.3 m disc on the path, 3 m ahead"),
     Scene("off-path", ((5.1, 0.2, 0.3),), notes="the same disc 0.2 m to the left of the path"),
     Scene("small", ((5.1, 0.0, 0.15),), notes="a 0.15 m disc on the path"),
-    Scene("gap", ((5.6, 0.8, 0.3), (5.6, -0.8, 0.3)), notes="two 0.3 m discs, a 1 m gap centred on the path"),
-    Scene("parked-on-slot", ((5.1, 0.0, 0.3),), steps=800, nav_stop_s=(10.0, 30.0),
-          notes="the navigator waits 20 s with the follower's slot inside a 0.3 m disc, then drives on"),
-    Scene("crossing", crossing=(5.1, -3.3, np.pi / 2, 0.3),
-          notes="another follower crosses the path from the right at 0.3 m/s, just behind (tracking alone misses it "
-                "by 0.06 m)"),
+    Scene(
+        "gap",
+        ((5.6, 0.8, 0.3), (5.6, -0.8, 0.3)),
+        notes="two 0.3 m discs, a 1 m gap centred on the path",
+    ),
+    Scene(
+        "parked-on-slot",
+        ((5.1, 0.0, 0.3),),
+        steps=800,
+        nav_stop_s=(10.0, 30.0),
+        notes="the navigator waits 20 s with the follower's slot inside a 0.3 m disc, then drives on",
+    ),
+    Scene(
+        "crossing",
+        crossing=(5.1, -3.3, np.pi / 2, 0.3),
+        notes="another follower crosses the path from the right at 0.3 m/s, just behind (tracking alone misses it "
+        "by 0.06 m)",
+    ),
 )
 
 
 def scene_world(base: WorldParams, scene: Scene) -> World:
     """A noiseless world laid out as the scene: navigator at the origin heading +x, follower(s) at rest."""
     n = 2 if scene.crossing else 1
-    params = replace(base, n_followers=n, slot_angles_deg=(0.0, 180.0)[:n], noise_scale=0.0, lidar_noise_std_m=0.0,
-                     obstacles_min=0, obstacles_max=max(len(scene.discs), 1), area_half_width_m=1000.0)
+    params = replace(
+        base,
+        n_followers=n,
+        slot_angles_deg=(0.0, 180.0)[:n],
+        noise_scale=0.0,
+        lidar_noise_std_m=0.0,
+        obstacles_min=0,
+        obstacles_max=max(len(scene.discs), 1),
+        area_half_width_m=1000.0,
+    )
     world = World(params, [0])
     world.nav_state[:] = 0.0
     world.state[0, :, :2] = world.slots_m
@@ -98,12 +119,19 @@ def run_scene(base: WorldParams, scene: Scene, make_controller: Callable) -> dic
         errors.append(float(np.hypot(*world.tracking_error()[0, 0])))
         m = world.measure()
     final = float(np.mean(errors[-SETTLE_STEPS:]))
-    return {"clearance_min_m": round(float(closest), 4) + 0.0, "final_error_m": round(final, 4),
-            "passed": bool(closest >= MIN_CLEARANCE_M and final <= SLOT_TOLERANCE_M)}
+    return {
+        "clearance_min_m": round(float(closest), 4) + 0.0,
+        "final_error_m": round(final, 4),
+        "passed": bool(closest >= MIN_CLEARANCE_M and final <= SLOT_TOLERANCE_M),
+    }
 
 
-def run_encounters(base: WorldParams, methods: list[str], factory: Callable[[str, WorldParams], Callable],
-                   scenes: tuple[Scene, ...] = SCENES) -> dict:
+def run_encounters(
+    base: WorldParams,
+    methods: list[str],
+    factory: Callable[[str, WorldParams], Callable],
+    scenes: tuple[Scene, ...] = SCENES,
+) -> dict:
     """{scene: {method: result}}; ``factory(method, params)`` -> the method's controller factory."""
     out: dict = {}
     for scene in scenes:

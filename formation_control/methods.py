@@ -4,6 +4,7 @@ A name is a controller that needs no training (``CONTROLLERS``), a shipped polic
 (``ddpg-<cost>``, from ``models/<cost>/``), or the path of a model directory (policy.json +
 actor.onnx, e.g. a training run's output).
 """
+
 from __future__ import annotations
 
 from pathlib import Path
@@ -29,24 +30,33 @@ def is_method(name: str) -> bool:
     return name in METHODS or is_model_dir(name)
 
 
-def controller_factory(name: str, params: WorldParams, model_dir: str | Path | None = None,
-                       backend: str = "numba") -> Callable[[World], Controller]:
+def controller_factory(
+    name: str, params: WorldParams, model_dir: str | Path | None = None, backend: str = "numba"
+) -> Callable[[World], Controller]:
     """The factory of a named controller; a policy's model is loaded (and checked) here, once.
     ``backend`` of the stream avoidance: 'numba' for batches, 'python' for one robot (the node's default)."""
     if name == "tracking":
         from formation_control.controllers.tracking import TrackingController
 
-        return lambda world: TrackingController(params, world.slots_m, formation_slots_m=world.formation_slots_m)
+        return lambda world: TrackingController(
+            params, world.slots_m, formation_slots_m=world.formation_slots_m
+        )
     if name == "apf-controller":
         from formation_control.controllers.apf import ApfController
 
-        return lambda world: ApfController(params, world.slots_m, world.geom.angles_rad,
-                                            formation_slots_m=world.formation_slots_m)
+        return lambda world: ApfController(
+            params, world.slots_m, world.geom.angles_rad, formation_slots_m=world.formation_slots_m
+        )
     if name == "stream-controller":
         from formation_control.controllers.stream import StreamController
 
-        return lambda world: StreamController(params, world.slots_m, world.geom.angles_rad, backend=backend,
-                                              formation_slots_m=world.formation_slots_m)
+        return lambda world: StreamController(
+            params,
+            world.slots_m,
+            world.geom.angles_rad,
+            backend=backend,
+            formation_slots_m=world.formation_slots_m,
+        )
     if name.startswith(POLICY_PREFIX) or is_model_dir(name):
         from formation_control.policy.controller import PolicyController
         from formation_control.policy.observer import Observer
@@ -54,7 +64,17 @@ def controller_factory(name: str, params: WorldParams, model_dir: str | Path | N
 
         path = model_dir or (shipped_model_dir(name) if name.startswith(POLICY_PREFIX) else name)
         policy = OnnxPolicy(path, params.a_max_mps2, params.beta_max_radps2)
-        return lambda world: PolicyController(Observer(params, world.slots_m, world.geom.angles_rad, backend=backend,
-                                                       formation_slots_m=world.formation_slots_m,
-                                                       base=policy.base is not None), policy)
-    raise ValueError(f"unknown method '{name}' (choose from {', '.join(METHODS)}, or a model directory)")
+        return lambda world: PolicyController(
+            Observer(
+                params,
+                world.slots_m,
+                world.geom.angles_rad,
+                backend=backend,
+                formation_slots_m=world.formation_slots_m,
+                base=policy.base is not None,
+            ),
+            policy,
+        )
+    raise ValueError(
+        f"unknown method '{name}' (choose from {', '.join(METHODS)}, or a model directory)"
+    )

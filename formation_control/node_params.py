@@ -1,4 +1,5 @@
 """Parameter dataclasses of the ROS nodes (one source of defaults; ROS-free)."""
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -10,70 +11,135 @@ EXECUTORS = ("events", "single")  # rclpy executors of the follower_controller n
 
 @dataclass(frozen=True)
 class SimNodeParams:
-    world_seed: int = spec(0, "World seed: fixes obstacles, navigator goals and all noise", 0, 2**31 - 1)
+    world_seed: int = spec(
+        0, "World seed: fixes obstacles, navigator goals and all noise", 0, 2**31 - 1
+    )
     steps: int = spec(0, "Steps to run before the node exits (0 = run until shut down)", 0, 10**9)
-    mode: str = spec("lockstep", "'lockstep' (step when every controller answered) or 'realtime' (10 Hz wall clock)")
-    lockstep_deadline_s: float = spec(2.0, "Lockstep: wall time to wait for commands before stepping anyway [s]", 0.01, 600.0)
-    command_interface: str = spec("accel", "Follower commands read: 'accel' (cmd_accel) or 'vel' (cmd_vel)")
-    min_scan_subscribers: int = spec(1, "Wait until every scan topic has this many subscribers before step 0", 0, 100)
-    discovery_timeout_s: float = spec(60.0, "Give up waiting for the other nodes after this long [s]", 0.1, 3600.0)
-    wait_for_recorder: bool = spec(False, "Before step 0, wait for trial_recorder's /trial_recorder/ready (every topic matched)")
+    mode: str = spec(
+        "lockstep",
+        "'lockstep' (step when every controller answered) or 'realtime' (10 Hz wall clock)",
+    )
+    lockstep_deadline_s: float = spec(
+        2.0, "Lockstep: wall time to wait for commands before stepping anyway [s]", 0.01, 600.0
+    )
+    command_interface: str = spec(
+        "accel", "Follower commands read: 'accel' (cmd_accel) or 'vel' (cmd_vel)"
+    )
+    min_scan_subscribers: int = spec(
+        1, "Wait until every scan topic has this many subscribers before step 0", 0, 100
+    )
+    discovery_timeout_s: float = spec(
+        60.0, "Give up waiting for the other nodes after this long [s]", 0.1, 3600.0
+    )
+    wait_for_recorder: bool = spec(
+        False,
+        "Before step 0, wait for trial_recorder's /trial_recorder/ready (every topic matched)",
+    )
 
     def __post_init__(self) -> None:
         if self.mode not in ("lockstep", "realtime"):
             raise ValueError(f"mode must be 'lockstep' or 'realtime', got '{self.mode}'")
         if self.command_interface not in ("accel", "vel"):
-            raise ValueError(f"command_interface must be 'accel' or 'vel', got '{self.command_interface}'")
+            raise ValueError(
+                f"command_interface must be 'accel' or 'vel', got '{self.command_interface}'"
+            )
 
 
 @dataclass(frozen=True)
 class RecorderNodeParams:
-    bag_path: str = spec("trial_bag", "Directory of the rosbag2 bag to write (MCAP); must not exist")
+    bag_path: str = spec(
+        "trial_bag", "Directory of the rosbag2 bag to write (MCAP); must not exist"
+    )
     n_followers: int = spec(4, "Followers whose topics are recorded", 1, 32)
 
 
 @dataclass(frozen=True)
 class NavigatorNodeParams:
-    world_seed: int = spec(0, "World seed: random goals and initial heading as the offline world draws them", 0, 2**31 - 1)
-    goals_xy_m: tuple = spec([], "Fixed goals [x0, y0, x1, y1, ...] in the world frame [m]; empty = random from the seed")
+    world_seed: int = spec(
+        0,
+        "World seed: random goals and initial heading as the offline world draws them",
+        0,
+        2**31 - 1,
+    )
+    goals_xy_m: tuple = spec(
+        [],
+        "Fixed goals [x0, y0, x1, y1, ...] in the world frame [m]; empty = random from the seed",
+    )
 
 
 @dataclass(frozen=True)
 class ControllerNodeParams:
-    robot_index: int = spec(0, "This follower's index i (slot and identity in the relative measurements)", 0, 1000)
+    robot_index: int = spec(
+        0, "This follower's index i (slot and identity in the relative measurements)", 0, 1000
+    )
     slot_angles_deg: tuple = spec(
-        (0.0, 90.0, 180.0, 270.0), "Slot angle theta_j of every follower by robot index, world frame [deg]: this "
-        "robot's is entry robot_index; the others estimate e from neighbours while the navigator is out of range")
+        (0.0, 90.0, 180.0, 270.0),
+        "Slot angle theta_j of every follower by robot index, world frame [deg]: this "
+        "robot's is entry robot_index; the others estimate e from neighbours while the navigator is out of range",
+    )
     formation_radius_m: float = spec(2.1, "Slot distance from the navigator [m]", 0.0, 100.0)
-    controller: str = spec("ddpg-stream", "A shipped policy (ddpg-stream, ddpg-apf-risk, ddpg-apf-stop, ddpg-exponential), "
-                                          "'stream-controller', 'apf-controller' or 'tracking'")
-    model_dir: str = spec("", "Model directory (policy.json + actor.onnx) for a ddpg-* controller; '' = the shipped model")
-    avoidance_backend: str = spec("python", "Stream avoidance: 'python' (fastest for one robot, ~105 MB RSS), 'numpy' "
-                                            "(the reference) or 'numba' (loads numba: ~220 MB)")
-    executor: str = spec("events", "rclpy executor: 'events' (EventsExecutor, experimental in Jazzy; ~0.4 ms less "
-                                   "scan->cmd latency here) or 'single' (SingleThreadedExecutor)")
-    data_timeout_s: float = spec(0.5, "Publish a zero command while scan, odom or broadcast is older than this [s]", 0.01, 60.0)
-    dt_s: float = spec(0.1, "Control period used to integrate accelerations into cmd_vel [s]", 1e-3, 1.0)
+    controller: str = spec(
+        "ddpg-stream",
+        "A shipped policy (ddpg-stream, ddpg-apf-risk, ddpg-apf-stop, ddpg-exponential), "
+        "'stream-controller', 'apf-controller' or 'tracking'",
+    )
+    model_dir: str = spec(
+        "",
+        "Model directory (policy.json + actor.onnx) for a ddpg-* controller; '' = the shipped model",
+    )
+    avoidance_backend: str = spec(
+        "python",
+        "Stream avoidance: 'python' (fastest for one robot, ~105 MB RSS), 'numpy' "
+        "(the reference) or 'numba' (loads numba: ~220 MB)",
+    )
+    executor: str = spec(
+        "events",
+        "rclpy executor: 'events' (EventsExecutor, experimental in Jazzy; ~0.4 ms less "
+        "scan->cmd latency here) or 'single' (SingleThreadedExecutor)",
+    )
+    data_timeout_s: float = spec(
+        0.5,
+        "Publish a zero command while scan, odom or broadcast is older than this [s]",
+        0.01,
+        60.0,
+    )
+    dt_s: float = spec(
+        0.1, "Control period used to integrate accelerations into cmd_vel [s]", 1e-3, 1.0
+    )
     v_max_mps: float = spec(0.5, "Robot maximum speed [m/s]", 0.0, 10.0)
     omega_max_radps: float = spec(0.2, "Robot maximum |yaw rate| [rad/s]", 0.0, 10.0)
     a_max_mps2: float = spec(0.3125, "Robot maximum |acceleration| [m/s^2]", 0.0, 10.0)
     beta_max_radps2: float = spec(0.4, "Robot maximum |angular acceleration| [rad/s^2]", 0.0, 10.0)
     connection_zone_m: float = spec(7.0, "Range of the relative measurements [m]", 0.0, 1000.0)
     lidar_n_beams: int = spec(120, "Beams the controller resamples every scan to", 1, 4096)
-    lidar_angle_min_deg: float = spec(-180.0, "Angle of the first resampled beam [deg]", -360.0, 360.0)
-    lidar_angle_increment_deg: float = spec(3.0, "Angle between resampled beams [deg]", 1e-3, 360.0)
-    lidar_range_max_m: float = spec(2.0, "Resampled scans ignore returns beyond this [m]", 0.01, 100.0)
+    lidar_angle_min_deg: float = spec(
+        -180.0, "Angle of the first resampled beam [deg]", -360.0, 360.0
+    )
+    lidar_angle_increment_deg: float = spec(
+        3.0, "Angle between resampled beams [deg]", 1e-3, 360.0
+    )
+    lidar_range_max_m: float = spec(
+        2.0, "Resampled scans ignore returns beyond this [m]", 0.01, 100.0
+    )
 
     def __post_init__(self) -> None:
         from formation_control.avoidance.stream import BACKENDS
         from formation_control.methods import METHODS
 
         if self.avoidance_backend not in BACKENDS:
-            raise ValueError(f"avoidance_backend must be one of {', '.join(BACKENDS)}, got '{self.avoidance_backend}'")
+            raise ValueError(
+                f"avoidance_backend must be one of {', '.join(BACKENDS)}, got '{self.avoidance_backend}'"
+            )
         if self.executor not in EXECUTORS:
-            raise ValueError(f"executor must be one of {', '.join(EXECUTORS)}, got '{self.executor}'")
+            raise ValueError(
+                f"executor must be one of {', '.join(EXECUTORS)}, got '{self.executor}'"
+            )
         if self.robot_index >= len(self.slot_angles_deg):
-            raise ValueError(f"robot_index {self.robot_index} has no entry in slot_angles_deg "
-                             f"({len(self.slot_angles_deg)} slots)")
+            raise ValueError(
+                f"robot_index {self.robot_index} has no entry in slot_angles_deg "
+                f"({len(self.slot_angles_deg)} slots)"
+            )
         if self.controller not in METHODS:
-            raise ValueError(f"controller must be one of {', '.join(METHODS)}, got '{self.controller}'")
+            raise ValueError(
+                f"controller must be one of {', '.join(METHODS)}, got '{self.controller}'"
+            )

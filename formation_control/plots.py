@@ -1,4 +1,5 @@
 """Pictures of a recorded episode: trajectory plot (PNG) and animation (GIF)."""
+
 from __future__ import annotations
 
 from pathlib import Path
@@ -7,9 +8,9 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
 from matplotlib.animation import FuncAnimation, PillowWriter  # noqa: E402
 from matplotlib.patches import Circle  # noqa: E402
-import numpy as np  # noqa: E402
 
 from formation_control.rollout import Recording  # noqa: E402
 
@@ -42,8 +43,17 @@ def plot_trajectories(rec: Recording, path: Path, title: str = "") -> None:
     plt.close(fig)
 
 
-def animate_episode(rec: Recording, path: Path, dt_s: float, every: int = 5, fps: int = 10,
-                    max_steps: int | None = None, size_in: float = 5.0, title: str = "", dpi: int = 100) -> None:
+def animate_episode(
+    rec: Recording,
+    path: Path,
+    dt_s: float,
+    every: int = 5,
+    fps: int = 10,
+    max_steps: int | None = None,
+    size_in: float = 5.0,
+    title: str = "",
+    dpi: int = 100,
+) -> None:
     """GIF of the episode around the navigator: robots, slots, obstacles, collisions in red."""
     a = rec.arrays()
     end = len(a["navigator_m"]) if max_steps is None else min(len(a["navigator_m"]), max_steps + 1)
@@ -54,7 +64,7 @@ def animate_episode(rec: Recording, path: Path, dt_s: float, every: int = 5, fps
         ax.clear()
         nav = a["navigator_m"][k]
         _obstacle_patches(ax, a["obstacles"][k], color="0.5")
-        trail = a["followers_m"][max(0, k - 100): k + 1]  # (t, F, 2)
+        trail = a["followers_m"][max(0, k - 100) : k + 1]  # (t, F, 2)
         for i in range(trail.shape[1]):
             ax.plot(trail[:, i, 0], trail[:, i, 1], lw=0.5, color="0.7")
         ax.plot(*(nav + rec.slots_m).T, "o", mfc="none", mec="tab:blue", ms=8)
@@ -71,16 +81,24 @@ def animate_episode(rec: Recording, path: Path, dt_s: float, every: int = 5, fps
     plt.close(fig)
 
 
-def plot_trial(followers_m: np.ndarray, navigator_m: np.ndarray, path: Path, title: str,
-               obstacles: list | None = None, contacts: np.ndarray | None = None,
-               slots_m: np.ndarray | None = None) -> None:
+def plot_trial(
+    followers_m: np.ndarray,
+    navigator_m: np.ndarray,
+    path: Path,
+    title: str,
+    obstacles: list | None = None,
+    contacts: np.ndarray | None = None,
+    slots_m: np.ndarray | None = None,
+) -> None:
     """Paths of a recorded trial: followers (K, F, 2) and navigator (K, 2) at matched stamps;
     every obstacle position the trial had (``obstacles``: lists of (x, y, r), one per stamp;
     a respawned obstacle shows where it was and where it went), contacts (K, F) (nonzero = in
     contact after that step) as red crosses, and the slots around the navigator's last position."""
     fig, ax = plt.subplots(figsize=(7, 7))
     if obstacles:
-        seen = np.unique(np.array([o for per in obstacles for o in per], dtype=float).reshape(-1, 3), axis=0)
+        seen = np.unique(
+            np.array([o for per in obstacles for o in per], dtype=float).reshape(-1, 3), axis=0
+        )
         _obstacle_patches(ax, seen, color="0.6", alpha=0.7)
     ax.plot(*navigator_m.T, "k--", lw=1, label="navigator")
     for i in range(followers_m.shape[1]):
@@ -88,9 +106,16 @@ def plot_trial(followers_m: np.ndarray, navigator_m: np.ndarray, path: Path, tit
     if contacts is not None and len(followers_m):
         hits = np.argwhere(contacts[: len(followers_m)] != 0)
         if len(hits):
-            ax.plot(*followers_m[hits[:, 0], hits[:, 1]].T, "rx", ms=6, label=f"contact ({len(hits)} follower-steps)")
+            ax.plot(
+                *followers_m[hits[:, 0], hits[:, 1]].T,
+                "rx",
+                ms=6,
+                label=f"contact ({len(hits)} follower-steps)",
+            )
     if slots_m is not None and len(navigator_m):
-        ax.plot(*(navigator_m[-1] + slots_m).T, "o", mfc="none", mec="k", ms=9, label="final slots")
+        ax.plot(
+            *(navigator_m[-1] + slots_m).T, "o", mfc="none", mec="k", ms=9, label="final slots"
+        )
     ax.set_aspect("equal")
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
@@ -114,7 +139,7 @@ def plot_training_curves(logs: dict[str, Path], path: Path, window: int = 10) ->
         y = np.array([float(r["tracking_error_m"]) for r in rows])
         k = min(window, len(y))
         smooth = np.convolve(y, np.ones(k) / k, mode="valid")
-        ax.plot(x[k - 1:], smooth, lw=1.2, label=name)
+        ax.plot(x[k - 1 :], smooth, lw=1.2, label=name)
     ax.set_xlabel("training episodes (worlds x 250 steps)")
     ax.set_ylabel(f"tracking error [m] (mean of {window})")
     ax.set_yscale("log")
@@ -125,7 +150,9 @@ def plot_training_curves(logs: dict[str, Path], path: Path, window: int = 10) ->
     plt.close(fig)
 
 
-def plot_error_over_time(errors_m: dict[str, np.ndarray], dt_s: float, path: Path, title: str) -> None:
+def plot_error_over_time(
+    errors_m: dict[str, np.ndarray], dt_s: float, path: Path, title: str
+) -> None:
     """Fig. 3 analogue: mean over followers of ||e_i(k)|| against time, one line per method.
     ``errors_m`` maps a method to its (T, F) errors in one world."""
     fig, ax = plt.subplots(figsize=(8, 4))

@@ -1,4 +1,5 @@
 """docs/RESULTS.md, generated from an evaluation report (never typed by hand)."""
+
 from __future__ import annotations
 
 import os
@@ -6,8 +7,8 @@ from pathlib import Path
 
 from formation_control.policy.models import POLICY_METHODS, shipped_model_dir
 from formation_control.policy.onnx_policy import ModelError
-from formation_control.rollout import Recording
 from formation_control.robustness import existing_section
+from formation_control.rollout import Recording
 from sim_world.metrics import METRIC_KEYS
 
 GIF_STEPS = 1000  # each GIF shows the first 100 s of the figures' world
@@ -20,7 +21,9 @@ PAPER_TABLE2 = {  # Qiu et al., Table 2: tracking error [m], collision rate [%]
 PAPER_STREAM = PAPER_TABLE2["stream (DRL, the paper's method)"]  # the targets of the stream policy
 
 
-def write_figures(img_dir: Path, recordings: dict[str, Recording], dt_s: float, seed: int) -> dict[str, Path]:
+def write_figures(
+    img_dir: Path, recordings: dict[str, Recording], dt_s: float, seed: int
+) -> dict[str, Path]:
     """Fig. 2 (training curves of the shipped policies), Fig. 3 (error over time in world
     ``seed``) and one GIF per method in that world. Returns {figure name: path}."""
     from formation_control.plots import animate_episode, plot_error_over_time, plot_training_curves
@@ -37,16 +40,31 @@ def write_figures(img_dir: Path, recordings: dict[str, Recording], dt_s: float, 
         figures["training"] = img_dir / "training_curves.png"
         plot_training_curves(logs, figures["training"])
     figures["error"] = img_dir / "error_over_time.png"
-    plot_error_over_time({m: r.arrays()["error_m"] for m, r in recordings.items()}, dt_s, figures["error"],
-                         f"world seed {seed}: tracking error over time")
+    plot_error_over_time(
+        {m: r.arrays()["error_m"] for m, r in recordings.items()},
+        dt_s,
+        figures["error"],
+        f"world seed {seed}: tracking error over time",
+    )
     for method, rec in recordings.items():
         figures[f"gif:{method}"] = img_dir / f"{Path(method).name}.gif"
-        animate_episode(rec, figures[f"gif:{method}"], dt_s, every=10, max_steps=GIF_STEPS, size_in=3.5,
-                        title=method, dpi=60)
+        animate_episode(
+            rec,
+            figures[f"gif:{method}"],
+            dt_s,
+            every=10,
+            max_steps=GIF_STEPS,
+            size_in=3.5,
+            title=method,
+            dpi=60,
+        )
     return figures
 
 
-ISSUE12_STREAM = (1.10, 0.40)  # the stream policy's paper-protocol targets of issue 12: tracking [m], collision [%]
+ISSUE12_STREAM = (
+    1.10,
+    0.40,
+)  # the stream policy's paper-protocol targets of issue 12: tracking [m], collision [%]
 
 
 def target_lines(methods: dict[str, dict[str, float]]) -> list[str]:
@@ -54,24 +72,43 @@ def target_lines(methods: dict[str, dict[str, float]]) -> list[str]:
     the stream policy and for ``stream-controller`` (the floor); issue 12's bounds for the stream
     policy, and the stream policy against the APF policies (collision rate) and that floor."""
     te, cr = "tracking_error_m", "collision_rate_pct"
-    paper = [(f"tracking error <= {PAPER_STREAM[0]} m (paper)", te, PAPER_STREAM[0]),
-             (f"collision rate <= {PAPER_STREAM[1]} % (paper)", cr, PAPER_STREAM[1])]
-    issue = [(f"tracking error <= {ISSUE12_STREAM[0]} m (issue 12)", te, ISSUE12_STREAM[0]),
-             (f"collision rate <= {ISSUE12_STREAM[1]} % (issue 12)", cr, ISSUE12_STREAM[1])]
+    paper = [
+        (f"tracking error <= {PAPER_STREAM[0]} m (paper)", te, PAPER_STREAM[0]),
+        (f"collision rate <= {PAPER_STREAM[1]} % (paper)", cr, PAPER_STREAM[1]),
+    ]
+    issue = [
+        (f"tracking error <= {ISSUE12_STREAM[0]} m (issue 12)", te, ISSUE12_STREAM[0]),
+        (f"collision rate <= {ISSUE12_STREAM[1]} % (issue 12)", cr, ISSUE12_STREAM[1]),
+    ]
     lines: list[str] = []
-    for subject, bounds, rivals in (("ddpg-stream", paper + issue, ("ddpg-apf-risk", "ddpg-apf-stop", "stream-controller")),
-                                    ("stream-controller", paper, ())):
+    for subject, bounds, rivals in (
+        ("ddpg-stream", paper + issue, ("ddpg-apf-risk", "ddpg-apf-stop", "stream-controller")),
+        ("stream-controller", paper, ()),
+    ):
         if subject not in methods:
             continue
         ours = methods[subject]
         checks = [(text, ours[key] <= bound) for text, key, bound in bounds]
         for other in rivals:
             if other in methods:
-                checks.append((f"beats `{other}` on collision rate ({ours[cr]:.4f} vs {methods[other][cr]:.4f} %)",
-                               ours[cr] < methods[other][cr]))
-                checks.append((f"beats `{other}` on tracking error ({ours[te]:.4f} vs {methods[other][te]:.4f} m)",
-                               ours[te] < methods[other][te]))
-        lines += ["", f"## Targets for `{subject}`", "", *[f"- {'met' if ok else 'NOT met'}: {text}" for text, ok in checks]]
+                checks.append(
+                    (
+                        f"beats `{other}` on collision rate ({ours[cr]:.4f} vs {methods[other][cr]:.4f} %)",
+                        ours[cr] < methods[other][cr],
+                    )
+                )
+                checks.append(
+                    (
+                        f"beats `{other}` on tracking error ({ours[te]:.4f} vs {methods[other][te]:.4f} m)",
+                        ours[te] < methods[other][te],
+                    )
+                )
+        lines += [
+            "",
+            f"## Targets for `{subject}`",
+            "",
+            *[f"- {'met' if ok else 'NOT met'}: {text}" for text, ok in checks],
+        ]
     return lines
 
 
@@ -99,30 +136,50 @@ def seed_lines(methods: dict[str, dict[str, float]]) -> list[str]:
     if not groups:
         return []
     te, cr = "tracking_error_m", "collision_rate_pct"
-    lines = ["", "## The costs over training seeds", "",
-             "Seed 0 is the shipped `ddpg-<cost>`; the other seeds are `models/seeds/<cost>-seed<k>` (same recipe and "
-             "command, another `--seed`).", "",
-             "| cost | seeds | tracking error mean +/- std [m] | range [m] | collision rate mean +/- std [%] | range [%] |",
-             "| --- | ---: | ---: | ---: | ---: | ---: |"]
+    lines = [
+        "",
+        "## The costs over training seeds",
+        "",
+        "Seed 0 is the shipped `ddpg-<cost>`; the other seeds are `models/seeds/<cost>-seed<k>` (same recipe and "
+        "command, another `--seed`).",
+        "",
+        "| cost | seeds | tracking error mean +/- std [m] | range [m] | collision rate mean +/- std [%] | range [%] |",
+        "| --- | ---: | ---: | ---: | ---: | ---: |",
+    ]
     ranges = {}
     for cost, names in groups.items():
         t = np.array([methods[n][te] for n in names])
         c = np.array([methods[n][cr] for n in names])
         ranges[cost] = (t.min(), t.max(), c.min(), c.max())
-        lines.append(f"| {cost} | {len(names)} | {t.mean():.4f} +/- {t.std(ddof=1):.4f} | {t.min():.4f}-{t.max():.4f} | "
-                     f"{c.mean():.4f} +/- {c.std(ddof=1):.4f} | {c.min():.4f}-{c.max():.4f} |")
+        lines.append(
+            f"| {cost} | {len(names)} | {t.mean():.4f} +/- {t.std(ddof=1):.4f} | {t.min():.4f}-{t.max():.4f} | "
+            f"{c.mean():.4f} +/- {c.std(ddof=1):.4f} | {c.min():.4f}-{c.max():.4f} |"
+        )
     if "stream" in ranges:
         others = [k for k in ranges if k != "stream"]
-        for ours, theirs, label in ((3, 2, "collision rate"), (1, 0, "tracking error")):  # indices into ranges
+        for ours, theirs, label in (
+            (3, 2, "collision rate"),
+            (1, 0, "tracking error"),
+        ):  # indices into ranges
             beaten = [k for k in others if ranges["stream"][ours] < ranges[k][theirs]]
             rest = [k for k in others if k not in beaten]
-            lines += ["", f"- {label}: every stream seed is below every seed of "
-                      + (", ".join(f"`{k}`" for k in beaten) if beaten else "no other cost")
-                      + (f"; not beyond the spread against {', '.join(f'`{k}`' for k in rest)}" if rest else "") + "."]
+            lines += [
+                "",
+                f"- {label}: every stream seed is below every seed of "
+                + (", ".join(f"`{k}`" for k in beaten) if beaten else "no other cost")
+                + (
+                    f"; not beyond the spread against {', '.join(f'`{k}`' for k in rest)}"
+                    if rest
+                    else ""
+                )
+                + ".",
+            ]
     return lines
 
 
-def write_results_md(path: Path, report: dict, command: str, figures: dict[str, Path] | None = None) -> None:
+def write_results_md(
+    path: Path, report: dict, command: str, figures: dict[str, Path] | None = None
+) -> None:
     proto = report["protocol"]
     lines = [
         "# Results",
@@ -139,26 +196,47 @@ def write_results_md(path: Path, report: dict, command: str, figures: dict[str, 
     ]
     for name, r in report["methods"].items():
         lines.append(f"| {name} | " + " | ".join(f"{r[k]:.4f}" for k in METRIC_KEYS) + " |")
-    lines += ["", "The paper's Table 2 for reference (its tracking error is taken as the mean over followers):", "",
-              "| paper row | tracking error [m] | collision rate [%] |", "| --- | ---: | ---: |"]
+    lines += [
+        "",
+        "The paper's Table 2 for reference (its tracking error is taken as the mean over followers):",
+        "",
+        "| paper row | tracking error [m] | collision rate [%] |",
+        "| --- | ---: | ---: |",
+    ]
     lines += [f"| {name} | {te:.4f} | {cr:.2f} |" for name, (te, cr) in PAPER_TABLE2.items()]
     lines += target_lines(report["methods"])
     lines += seed_lines(report["methods"])
     figures = figures or {}
     rel = {k: os.path.relpath(v, path.parent) for k, v in figures.items()}
     if "training" in rel:
-        lines += ["", "## Training curves (Fig. 2 analogue)", "",
-                  "Tracking error per training episode of the shipped policies (`models/*/log.csv`), rolling mean.",
-                  "", f"![training curves]({rel['training']})"]
+        lines += [
+            "",
+            "## Training curves (Fig. 2 analogue)",
+            "",
+            "Tracking error per training episode of the shipped policies (`models/*/log.csv`), rolling mean.",
+            "",
+            f"![training curves]({rel['training']})",
+        ]
     if "error" in rel:
-        lines += ["", f"## Tracking error over time in world seed {proto['seed0']} (Fig. 3 analogue)", "",
-                  f"![tracking error over time]({rel['error']})"]
+        lines += [
+            "",
+            f"## Tracking error over time in world seed {proto['seed0']} (Fig. 3 analogue)",
+            "",
+            f"![tracking error over time]({rel['error']})",
+        ]
     gifs = [(k.split(":", 1)[1], v) for k, v in rel.items() if k.startswith("gif:")]
     if gifs:
-        lines += ["", f"## Trajectories in world seed {proto['seed0']} (first {GIF_STEPS // 10} s)", "",
-                  "| " + " | ".join(m for m, _ in gifs) + " |", "| " + " | ".join("---" for _ in gifs) + " |",
-                  "| " + " | ".join(f"![{m}]({v})" for m, v in gifs) + " |"]
-    kept = existing_section(path.read_text()) if path.is_file() else ""  # the robustness protocol's section
+        lines += [
+            "",
+            f"## Trajectories in world seed {proto['seed0']} (first {GIF_STEPS // 10} s)",
+            "",
+            "| " + " | ".join(m for m, _ in gifs) + " |",
+            "| " + " | ".join("---" for _ in gifs) + " |",
+            "| " + " | ".join(f"![{m}]({v})" for m, v in gifs) + " |",
+        ]
+    kept = (
+        existing_section(path.read_text()) if path.is_file() else ""
+    )  # the robustness protocol's section
     if kept:
         lines += ["", kept]
     path.parent.mkdir(parents=True, exist_ok=True)

@@ -5,6 +5,7 @@ The cells' worlds come from ``profiles.py``; the paper protocol (cli ``PAPER_PRO
 untouched. Targets (issue 12): the shipped stream policy against ``stream-controller`` in
 every cell, and collision-free episodes in the noiseless cells.
 """
+
 from __future__ import annotations
 
 import os
@@ -16,28 +17,55 @@ from sim_world.metrics import METRIC_KEYS
 from sim_world.params import WorldParams
 
 ROBUSTNESS_PROTOCOL = {"episodes": 50, "steps": 2500, "seed0": 0}
-ROBUSTNESS_CELLS = ("noiseless/paper", "noiseless/dense", "low/paper", "low/dense", "paper/paper", "paper/dense",
-                    "low/paper/8")
-SECTION_BEGIN, SECTION_END = "<!-- robustness protocol: begin -->", "<!-- robustness protocol: end -->"
+ROBUSTNESS_CELLS = (
+    "noiseless/paper",
+    "noiseless/dense",
+    "low/paper",
+    "low/dense",
+    "paper/paper",
+    "paper/dense",
+    "low/paper/8",
+)
+SECTION_BEGIN, SECTION_END = (
+    "<!-- robustness protocol: begin -->",
+    "<!-- robustness protocol: end -->",
+)
 SUBJECT, FLOOR = "ddpg-stream", "stream-controller"
 TRACKING_MARGIN = 1.05  # the subject's tracking error may be this factor of the floor's
-NOISELESS_FREE_PCT = {"noiseless/paper": 98.0, "noiseless/dense": 95.0}  # collision-free episodes, subject
+NOISELESS_FREE_PCT = {
+    "noiseless/paper": 98.0,
+    "noiseless/dense": 95.0,
+}  # collision-free episodes, subject
 NOISELESS_TRACKING_M = {"noiseless/paper": 0.35}
 
 
 def cell_protocol(params: WorldParams, cell: str, proto: dict) -> dict:
-    return {**proto, "cell": cell, "noise_scale": params.noise_scale, "lidar_noise_std_m": params.lidar_noise_std_m,
-            "obstacles": [params.obstacles_min, params.obstacles_max], "n_followers": params.n_followers}
+    return {
+        **proto,
+        "cell": cell,
+        "noise_scale": params.noise_scale,
+        "lidar_noise_std_m": params.lidar_noise_std_m,
+        "obstacles": [params.obstacles_min, params.obstacles_max],
+        "n_followers": params.n_followers,
+    }
 
 
-def run_robustness(base: WorldParams, methods: list[str], run_cell: Callable[[WorldParams, str], dict],
-                   proto: dict = ROBUSTNESS_PROTOCOL, cells: tuple[str, ...] = ROBUSTNESS_CELLS) -> dict:
+def run_robustness(
+    base: WorldParams,
+    methods: list[str],
+    run_cell: Callable[[WorldParams, str], dict],
+    proto: dict = ROBUSTNESS_PROTOCOL,
+    cells: tuple[str, ...] = ROBUSTNESS_CELLS,
+) -> dict:
     """``run_cell(params, method) -> metrics``; returns ``{"cells": {cell: {"methods", "protocol"}}}``."""
     report: dict = {"cells": {}}
     for cell in cells:
         params = cell_params(base, cell)
         results = {m: run_cell(params, m) for m in methods}
-        report["cells"][cell] = {"methods": results, "protocol": cell_protocol(params, cell, proto)}
+        report["cells"][cell] = {
+            "methods": results,
+            "protocol": cell_protocol(params, cell, proto),
+        }
     return report
 
 
@@ -52,16 +80,32 @@ def robustness_targets(report: dict) -> list[tuple[str, bool]]:
         ours = res[SUBJECT]
         if FLOOR in res:
             floor = res[FLOOR]
-            checks.append((f"{cell}: collision rate <= `{FLOOR}`'s ({ours[cr]:.4f} vs {floor[cr]:.4f} %)",
-                           ours[cr] <= floor[cr]))
-            checks.append((f"{cell}: tracking error <= {TRACKING_MARGIN} x `{FLOOR}`'s ({ours[te]:.4f} vs "
-                           f"{TRACKING_MARGIN * floor[te]:.4f} m)", ours[te] <= TRACKING_MARGIN * floor[te]))
+            checks.append(
+                (
+                    f"{cell}: collision rate <= `{FLOOR}`'s ({ours[cr]:.4f} vs {floor[cr]:.4f} %)",
+                    ours[cr] <= floor[cr],
+                )
+            )
+            checks.append(
+                (
+                    f"{cell}: tracking error <= {TRACKING_MARGIN} x `{FLOOR}`'s ({ours[te]:.4f} vs "
+                    f"{TRACKING_MARGIN * floor[te]:.4f} m)",
+                    ours[te] <= TRACKING_MARGIN * floor[te],
+                )
+            )
         if cell in NOISELESS_FREE_PCT:
             bound = NOISELESS_FREE_PCT[cell]
-            checks.append((f"{cell}: collision-free episodes >= {bound:g} % ({ours[free]:.1f} %)", ours[free] >= bound))
+            checks.append(
+                (
+                    f"{cell}: collision-free episodes >= {bound:g} % ({ours[free]:.1f} %)",
+                    ours[free] >= bound,
+                )
+            )
         if cell in NOISELESS_TRACKING_M:
             bound = NOISELESS_TRACKING_M[cell]
-            checks.append((f"{cell}: tracking error <= {bound} m ({ours[te]:.4f} m)", ours[te] <= bound))
+            checks.append(
+                (f"{cell}: tracking error <= {bound} m ({ours[te]:.4f} m)", ours[te] <= bound)
+            )
     return checks
 
 
@@ -75,13 +119,21 @@ def plot_robustness(report: dict, path: Path) -> None:
     from matplotlib.ticker import FormatStrFormatter
 
     noises = list(NOISE_PROFILES)
-    densities = sorted({parse_cell(c)[1] for c in report["cells"] if parse_cell(c)[2] is None},
-                       key=["paper", "dense"].index)
+    densities = sorted(
+        {parse_cell(c)[1] for c in report["cells"] if parse_cell(c)[2] is None},
+        key=["paper", "dense"].index,
+    )
     methods = list(next(iter(report["cells"].values()))["methods"])
-    fig, axes = plt.subplots(2, len(densities), figsize=(5.5 * len(densities), 7), squeeze=False, sharex=True)
+    fig, axes = plt.subplots(
+        2, len(densities), figsize=(5.5 * len(densities), 7), squeeze=False, sharex=True
+    )
     for j, density in enumerate(densities):
-        for i, (key, label) in enumerate((("collision_rate_pct", "collision rate [%]"),
-                                          ("tracking_error_m", "tracking error [m]"))):
+        for i, (key, label) in enumerate(
+            (
+                ("collision_rate_pct", "collision rate [%]"),
+                ("tracking_error_m", "tracking error [m]"),
+            )
+        ):
             ax = axes[i, j]
             for method in methods:
                 xs, ys = [], []
@@ -90,7 +142,13 @@ def plot_robustness(report: dict, path: Path) -> None:
                     if cell and method in cell["methods"]:
                         xs.append(k)
                         ys.append(cell["methods"][method][key])
-                ax.plot(xs, ys, "o-", lw=1.5 if method in (SUBJECT, FLOOR) else 0.8, label=Path(method).name)
+                ax.plot(
+                    xs,
+                    ys,
+                    "o-",
+                    lw=1.5 if method in (SUBJECT, FLOOR) else 0.8,
+                    label=Path(method).name,
+                )
             ax.set_xticks(range(len(noises)), noises)
             ax.set_ylabel(label)
             if key == "collision_rate_pct":
@@ -110,12 +168,22 @@ def plot_robustness(report: dict, path: Path) -> None:
 
 
 def robustness_section(report: dict, command: str, plot_rel: str | None) -> list[str]:
-    lines = [SECTION_BEGIN, "", "## Robustness protocol", "", f"Generated by `{command}`; do not edit by hand.", ""]
+    lines = [
+        SECTION_BEGIN,
+        "",
+        "## Robustness protocol",
+        "",
+        f"Generated by `{command}`; do not edit by hand.",
+        "",
+    ]
     first = next(iter(report["cells"].values()))["protocol"]
-    lines += [f"Every cell: {first['episodes']} episodes x {first['steps']} steps, world seeds {first['seed0']}.."
-              f"{first['seed0'] + first['episodes'] - 1}, the same worlds for every method. Noise profiles "
-              "(process-noise scale, lidar sigma): " + ", ".join(f"`{n}` ({s:g}, {l:g} m)"
-                                                              for n, (s, l) in NOISE_PROFILES.items()) + "."]
+    lines += [
+        f"Every cell: {first['episodes']} episodes x {first['steps']} steps, world seeds {first['seed0']}.."
+        f"{first['seed0'] + first['episodes'] - 1}, the same worlds for every method. Noise profiles "
+        "(process-noise scale, lidar sigma): "
+        + ", ".join(f"`{n}` ({s:g}, {sigma:g} m)" for n, (s, sigma) in NOISE_PROFILES.items())
+        + "."
+    ]
     if plot_rel:
         lines += ["", f"![robustness]({plot_rel})"]
     lines += ["", "### Targets for `ddpg-stream`", ""]
@@ -123,9 +191,14 @@ def robustness_section(report: dict, command: str, plot_rel: str | None) -> list
     lines += encounter_lines(report.get("encounters", {}))
     for cell, data in report["cells"].items():
         p = data["protocol"]
-        lines += ["", f"### Cell `{cell}`: noise scale {p['noise_scale']:g}, lidar sigma {p['lidar_noise_std_m']:g} m, "
-                  f"{p['obstacles'][0]}-{p['obstacles'][1]} obstacles, {p['n_followers']} followers", "",
-                  "| method | " + " | ".join(METRIC_KEYS) + " |", "| --- | " + " | ".join("---:" for _ in METRIC_KEYS) + " |"]
+        lines += [
+            "",
+            f"### Cell `{cell}`: noise scale {p['noise_scale']:g}, lidar sigma {p['lidar_noise_std_m']:g} m, "
+            f"{p['obstacles'][0]}-{p['obstacles'][1]} obstacles, {p['n_followers']} followers",
+            "",
+            "| method | " + " | ".join(METRIC_KEYS) + " |",
+            "| --- | " + " | ".join("---:" for _ in METRIC_KEYS) + " |",
+        ]
         for name, r in data["methods"].items():
             lines.append(f"| {name} | " + " | ".join(f"{r[k]:.4f}" for k in METRIC_KEYS) + " |")
     return lines + ["", SECTION_END]
@@ -135,20 +208,34 @@ def encounter_lines(encounters: dict) -> list[str]:
     """The canonical encounters as a table: closest approach / mean tracking error at the end."""
     if not encounters:
         return []
-    from formation_control.encounters import MIN_CLEARANCE_M, SCENES, SETTLE_STEPS, SLOT_TOLERANCE_M
+    from formation_control.encounters import (
+        MIN_CLEARANCE_M,
+        SCENES,
+        SETTLE_STEPS,
+        SLOT_TOLERANCE_M,
+    )
 
     methods = list(next(iter(encounters.values())))
     notes = {s.name: s.notes for s in SCENES}
-    lines = ["", "### Canonical encounters", "",
-             "Scripted, noiseless scenes (`formation_control/encounters.py`; `test/integration/test_encounters.py` "
-             f"asserts them for `{SUBJECT}` and `{FLOOR}`). Each entry: closest approach [m] / mean tracking error "
-             f"over the last {SETTLE_STEPS} steps [m]; passed (yes) when >= {MIN_CLEARANCE_M} m and "
-             f"<= {SLOT_TOLERANCE_M} m.", "",
-             "| scene | " + " | ".join(Path(m).name if m.startswith("models/") else m for m in methods) + " |",
-             "| --- | " + " | ".join("---:" for _ in methods) + " |"]
+    lines = [
+        "",
+        "### Canonical encounters",
+        "",
+        "Scripted, noiseless scenes (`formation_control/encounters.py`; `test/integration/test_encounters.py` "
+        f"asserts them for `{SUBJECT}` and `{FLOOR}`). Each entry: closest approach [m] / mean tracking error "
+        f"over the last {SETTLE_STEPS} steps [m]; passed (yes) when >= {MIN_CLEARANCE_M} m and "
+        f"<= {SLOT_TOLERANCE_M} m.",
+        "",
+        "| scene | "
+        + " | ".join(Path(m).name if m.startswith("models/") else m for m in methods)
+        + " |",
+        "| --- | " + " | ".join("---:" for _ in methods) + " |",
+    ]
     for scene, per in encounters.items():
-        cells = [f"{r['clearance_min_m']:.3f} / {r['final_error_m']:.2f} {'yes' if r['passed'] else 'no'}"
-                 for r in per.values()]
+        cells = [
+            f"{r['clearance_min_m']:.3f} / {r['final_error_m']:.2f} {'yes' if r['passed'] else 'no'}"
+            for r in per.values()
+        ]
         lines.append(f"| {scene}: {notes.get(scene, '')} | " + " | ".join(cells) + " |")
     return lines
 
@@ -176,5 +263,7 @@ def splice_section(text: str, section: list[str]) -> str:
 def existing_section(text: str) -> str:
     """The robustness section of a results page (with its markers), or ''."""
     if SECTION_BEGIN in text and SECTION_END in text:
-        return SECTION_BEGIN + text.split(SECTION_BEGIN, 1)[1].split(SECTION_END, 1)[0] + SECTION_END
+        return (
+            SECTION_BEGIN + text.split(SECTION_BEGIN, 1)[1].split(SECTION_END, 1)[0] + SECTION_END
+        )
     return ""

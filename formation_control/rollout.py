@@ -1,4 +1,5 @@
 """Offline rollouts: a controller in the batched world, metrics and an optional recording."""
+
 from __future__ import annotations
 
 from dataclasses import dataclass, field
@@ -34,12 +35,19 @@ class Recording:
         self.obstacles.append(np.column_stack([world.obs_centre_m[w], world.obs_radius_m[w]]))
 
     def arrays(self) -> dict[str, np.ndarray]:
-        return {k: np.asarray(getattr(self, k)) for k in ("followers_m", "navigator_m", "obstacles", "contact", "error_m")}
+        return {
+            k: np.asarray(getattr(self, k))
+            for k in ("followers_m", "navigator_m", "obstacles", "contact", "error_m")
+        }
 
 
 def run_episodes(
-    params: WorldParams, make_controller: Callable[[World], Controller], seeds: Sequence[int], steps: int,
-    record_world: int | None = None, on_step: Callable[[], None] | None = None,
+    params: WorldParams,
+    make_controller: Callable[[World], Controller],
+    seeds: Sequence[int],
+    steps: int,
+    record_world: int | None = None,
+    on_step: Callable[[], None] | None = None,
 ) -> tuple[MetricsAccumulator, Recording | None]:
     """Run one episode per seed, all in one batch. Returns the metrics and, if asked, a recording."""
     world = World(params, seeds)

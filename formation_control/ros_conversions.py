@@ -1,4 +1,5 @@
 """Messages <-> arrays at the edge of the nodes (the core never sees a message)."""
+
 from __future__ import annotations
 
 import math
@@ -47,10 +48,14 @@ def state_to_odometry(state: np.ndarray, t_s: float, frame: str, child: str) -> 
 
 def odometry_to_state(msg: Odometry) -> np.ndarray:
     p, t = msg.pose.pose, msg.twist.twist
-    return np.array([p.position.x, p.position.y, t.linear.x, quaternion_to_yaw(p.orientation), t.angular.z])
+    return np.array(
+        [p.position.x, p.position.y, t.linear.x, quaternion_to_yaw(p.orientation), t.angular.z]
+    )
 
 
-def ranges_to_scan(ranges_m: np.ndarray, geom: BeamGeometry, t_s: float, frame: str, scan_time_s: float) -> LaserScan:
+def ranges_to_scan(
+    ranges_m: np.ndarray, geom: BeamGeometry, t_s: float, frame: str, scan_time_s: float
+) -> LaserScan:
     """Core ranges (+inf = no return, REP 117) -> LaserScan."""
     msg = LaserScan()
     msg.header.stamp, msg.header.frame_id = stamp(t_s), frame
@@ -96,7 +101,12 @@ class ScanResampler:
         key = (len(r), float(msg.angle_min), float(msg.angle_increment))
         if key != self._key:
             self._map(*key)
-        ok = np.isfinite(r) & (r >= msg.range_min) & (r <= msg.range_max) & (r < self.geom.range_max_m)
+        ok = (
+            np.isfinite(r)
+            & (r >= msg.range_min)
+            & (r <= msg.range_max)
+            & (r < self.geom.range_max_m)
+        )
         if self._identity:
             return np.where(ok, r, np.inf)
         out = np.full(self.geom.n_beams, np.inf)
@@ -105,8 +115,9 @@ class ScanResampler:
         return out
 
 
-def bearings_to_markers(ids: np.ndarray, range_m: np.ndarray, bearing_rad: np.ndarray, t_s: float, frame: str,
-                        ns: str) -> MarkerArray:
+def bearings_to_markers(
+    ids: np.ndarray, range_m: np.ndarray, bearing_rad: np.ndarray, t_s: float, frame: str, ns: str
+) -> MarkerArray:
     """One ARROW marker per agent: id = agent index, position = range (cos, sin)(bearing) in
     ``frame``, orientation = the bearing. Keeps each agent's identity; RViz shows it as is."""
     out = MarkerArray()
@@ -134,8 +145,14 @@ def markers_stamp_ns(msg: MarkerArray, fallback: int = -1) -> int:
     return stamp_ns(msg.markers[0].header.stamp) if msg.markers else fallback
 
 
-def cylinders_to_markers(centre_m: np.ndarray, radius_m: np.ndarray, avoid: np.ndarray, t_ns: int, frame: str,
-                         ns: str = "virtual_cylinders") -> MarkerArray:
+def cylinders_to_markers(
+    centre_m: np.ndarray,
+    radius_m: np.ndarray,
+    avoid: np.ndarray,
+    t_ns: int,
+    frame: str,
+    ns: str = "virtual_cylinders",
+) -> MarkerArray:
     """The virtual cylinders of one robot, one CYLINDER marker per side (id 0 = LHS, 1 = RHS) in
     its base frame; a side that is not avoiding gets a DELETE so RViz clears it.
     ``centre_m`` (2, 2), ``radius_m`` (2,), ``avoid`` (2,)."""
@@ -147,7 +164,10 @@ def cylinders_to_markers(centre_m: np.ndarray, radius_m: np.ndarray, avoid: np.n
         mk.type = Marker.CYLINDER
         mk.action = Marker.ADD if avoid[side] else Marker.DELETE
         if avoid[side]:
-            mk.pose.position.x, mk.pose.position.y = float(centre_m[side, 0]), float(centre_m[side, 1])
+            mk.pose.position.x, mk.pose.position.y = (
+                float(centre_m[side, 0]),
+                float(centre_m[side, 1]),
+            )
             mk.pose.orientation.w = 1.0
             mk.scale.x = mk.scale.y = float(2 * radius_m[side])
             mk.scale.z = 0.2

@@ -1,10 +1,11 @@
 """Declare a parameter dataclass on an rclpy node (description + range) and read it back."""
+
 from __future__ import annotations
 
 from typing import TypeVar
 
-from rclpy.parameter import Parameter
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, ParameterType
+from rclpy.parameter import Parameter
 
 from sim_world.params import from_mapping, param_specs
 
@@ -24,7 +25,9 @@ def _descriptor(default, s) -> ParameterDescriptor:
     elif isinstance(default, float):
         d.type = ParameterType.PARAMETER_DOUBLE
         if s.min is not None and s.max is not None:
-            d.floating_point_range = [FloatingPointRange(from_value=float(s.min), to_value=float(s.max), step=0.0)]
+            d.floating_point_range = [
+                FloatingPointRange(from_value=float(s.min), to_value=float(s.max), step=0.0)
+            ]
     else:
         d.type = ParameterType.PARAMETER_STRING
     return d
@@ -38,7 +41,11 @@ def declare(node, cls: type[P]) -> P:
     values = {}
     for name, (default, s) in param_specs(cls).items():
         # an empty list has no type of its own: declare it typed and uninitialised
-        value = (list(default) or Parameter.Type.DOUBLE_ARRAY) if isinstance(default, tuple) else default
+        value = (
+            (list(default) or Parameter.Type.DOUBLE_ARRAY)
+            if isinstance(default, tuple)
+            else default
+        )
         param = node.declare_parameter(name, value, _descriptor(default, s))
         values[name] = default if param.value is None else param.value
     return from_mapping(cls, values, source=f"node '{node.get_name()}'")

@@ -1,5 +1,6 @@
 """Lidar beam geometry, apart from the numba ray caster so that a controller can use it
 without importing numba (the controller node's memory)."""
+
 from __future__ import annotations
 
 import math
@@ -23,8 +24,13 @@ class BeamGeometry:
     @classmethod
     def from_params(cls, params: WorldParams) -> BeamGeometry:
         """The simulated lidar of ``params`` (its lidar_* fields)."""
-        return cls(params.lidar_n_beams, math.radians(params.lidar_angle_min_deg),
-                   math.radians(params.lidar_angle_increment_deg), params.lidar_range_min_m, params.lidar_range_max_m)
+        return cls(
+            params.lidar_n_beams,
+            math.radians(params.lidar_angle_min_deg),
+            math.radians(params.lidar_angle_increment_deg),
+            params.lidar_range_min_m,
+            params.lidar_range_max_m,
+        )
 
     @property
     def angles_rad(self) -> np.ndarray:

@@ -3,6 +3,7 @@
 State layout along the last axis: ``[x_m, y_m, v_mps, alpha_rad, omega_radps]``.
 Input layout: ``[a_mps2, beta_radps2]``.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -39,7 +40,10 @@ def unicycle_step(state: np.ndarray, accel: np.ndarray, dt_s: float) -> np.ndarr
 
 def clip_inputs(accel: np.ndarray, a_max: float, beta_max: float) -> np.ndarray:
     """Clip ``[a, beta]`` (..., 2) to the acceleration limits."""
-    return np.stack([np.clip(accel[..., 0], -a_max, a_max), np.clip(accel[..., 1], -beta_max, beta_max)], axis=-1)
+    return np.stack(
+        [np.clip(accel[..., 0], -a_max, a_max), np.clip(accel[..., 1], -beta_max, beta_max)],
+        axis=-1,
+    )
 
 
 def apply_limits(state: np.ndarray, v_max: float, omega_max: float) -> None:

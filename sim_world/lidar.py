@@ -6,6 +6,7 @@ The fast path (numba, one thread-parallel loop over agents) only visits the beam
 angular span of each disc in range; ``cast_reference`` is the plain per-ray loop it is tested
 against.
 """
+
 from __future__ import annotations
 
 import math
@@ -16,7 +17,9 @@ import numpy as np
 from sim_world.beams import BeamGeometry
 
 
-def finalize_returns(true_ranges_m: np.ndarray, noise_m: np.ndarray, geom: BeamGeometry) -> np.ndarray:
+def finalize_returns(
+    true_ranges_m: np.ndarray, noise_m: np.ndarray, geom: BeamGeometry
+) -> np.ndarray:
     """Noisy readings from true ranges: add noise to returns, clip below ``range_min``, and turn a
     reading at or past ``range_max`` into no return (``+inf``). Shapes broadcast."""
     noisy = np.maximum(true_ranges_m + noise_m, geom.range_min_m)
@@ -42,7 +45,9 @@ _ray_disc_jit = numba.njit(cache=True, inline="always")(_ray_disc)
 
 
 @numba.njit(parallel=True, cache=True)
-def _cast_kernel(pos, heading, obs_c, obs_r, body_r, angle_min, inc, n_beams, range_max, out):  # pragma: no cover - jit
+def _cast_kernel(
+    pos, heading, obs_c, obs_r, body_r, angle_min, inc, n_beams, range_max, out
+):  # pragma: no cover - jit
     n_worlds, n_robots = heading.shape
     n_obs = obs_r.shape[1]
     two_pi = 2.0 * math.pi
@@ -108,12 +113,18 @@ def add_noise_inplace(ranges_m: np.ndarray, noise_std_m: float, geom: BeamGeomet
     """
     n_robots, n_beams = ranges_m.shape[1:]
     pool.reserve(n_robots * n_beams)
-    _noise_kernel(ranges_m, float(noise_std_m), geom.range_min_m, geom.range_max_m, pool.buffer, pool.cursor)
+    _noise_kernel(
+        ranges_m, float(noise_std_m), geom.range_min_m, geom.range_max_m, pool.buffer, pool.cursor
+    )
 
 
 def cast(
-    pos_m: np.ndarray, heading_rad: np.ndarray, obs_centre_m: np.ndarray, obs_radius_m: np.ndarray,
-    body_radius_m: float, geom: BeamGeometry,
+    pos_m: np.ndarray,
+    heading_rad: np.ndarray,
+    obs_centre_m: np.ndarray,
+    obs_radius_m: np.ndarray,
+    body_radius_m: float,
+    geom: BeamGeometry,
 ) -> np.ndarray:
     """True (noiseless) ranges, ``+inf`` where no return within ``range_max``.
 
@@ -122,30 +133,48 @@ def cast(
     """
     out = np.empty((*heading_rad.shape, geom.n_beams))
     _cast_kernel(
-        np.ascontiguousarray(pos_m, dtype=np.float64), np.ascontiguousarray(heading_rad, dtype=np.float64),
-        np.ascontiguousarray(obs_centre_m, dtype=np.float64), np.ascontiguousarray(obs_radius_m, dtype=np.float64),
-        float(body_radius_m), geom.angle_min_rad, geom.angle_increment_rad, geom.n_beams, geom.range_max_m, out,
+        np.ascontiguousarray(pos_m, dtype=np.float64),
+        np.ascontiguousarray(heading_rad, dtype=np.float64),
+        np.ascontiguousarray(obs_centre_m, dtype=np.float64),
+        np.ascontiguousarray(obs_radius_m, dtype=np.float64),
+        float(body_radius_m),
+        geom.angle_min_rad,
+        geom.angle_increment_rad,
+        geom.n_beams,
+        geom.range_max_m,
+        out,
     )
     return out
 
 
 def cast_reference(
-    pos_m: np.ndarray, heading_rad: np.ndarray, obs_centre_m: np.ndarray, obs_radius_m: np.ndarray,
-    body_radius_m: float, geom: BeamGeometry,
+    pos_m: np.ndarray,
+    heading_rad: np.ndarray,
+    obs_centre_m: np.ndarray,
+    obs_radius_m: np.ndarray,
+    body_radius_m: float,
+    geom: BeamGeometry,
 ) -> np.ndarray:
     """Plain per-ray loop over every beam and every disc; the specification of ``cast``."""
     n_worlds, n_robots = heading_rad.shape
     out = np.full((n_worlds, n_robots, geom.n_beams), np.inf)
     for w in range(n_worlds):
         for i in range(n_robots):
-            discs = [(obs_centre_m[w, d, 0], obs_centre_m[w, d, 1], obs_radius_m[w, d]) for d in range(obs_radius_m.shape[1])]
-            discs += [(pos_m[w, j, 0], pos_m[w, j, 1], body_radius_m) for j in range(n_robots) if j != i]
+            discs = [
+                (obs_centre_m[w, d, 0], obs_centre_m[w, d, 1], obs_radius_m[w, d])
+                for d in range(obs_radius_m.shape[1])
+            ]
+            discs += [
+                (pos_m[w, j, 0], pos_m[w, j, 1], body_radius_m) for j in range(n_robots) if j != i
+            ]
             for b, angle in enumerate(geom.angles_rad):
                 a = heading_rad[w, i] + angle
                 for cx, cy, r in discs:
                     if r <= 0.0:
                         continue
-                    t = _ray_disc(pos_m[w, i, 0], pos_m[w, i, 1], math.cos(a), math.sin(a), cx, cy, r)
+                    t = _ray_disc(
+                        pos_m[w, i, 0], pos_m[w, i, 1], math.cos(a), math.sin(a), cx, cy, r
+                    )
                     if t < geom.range_max_m:
                         out[w, i, b] = min(out[w, i, b], t)
     return out

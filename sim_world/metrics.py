@@ -7,13 +7,23 @@ contact with an obstacle, with another follower), ``contact_onsets_per_follower_
 each) and ``clearance_p1_m`` (1st percentile over follower-steps of the distance from the
 footprint to the nearest obstacle surface; 0 while in contact).
 """
+
 from __future__ import annotations
 
 import numpy as np
 
-PAPER_METRIC_KEYS = ("tracking_error_m", "tracking_error_sum_m", "collision_rate_pct", "collision_free_episodes_pct")
-METRIC_KEYS = PAPER_METRIC_KEYS + ("obstacle_contact_pct", "pair_contact_pct", "contact_onsets_per_follower_episode",
-                                   "clearance_p1_m")
+PAPER_METRIC_KEYS = (
+    "tracking_error_m",
+    "tracking_error_sum_m",
+    "collision_rate_pct",
+    "collision_free_episodes_pct",
+)
+METRIC_KEYS = PAPER_METRIC_KEYS + (
+    "obstacle_contact_pct",
+    "pair_contact_pct",
+    "contact_onsets_per_follower_episode",
+    "clearance_p1_m",
+)
 CLEARANCE_PERCENTILE = 1.0
 CONTACT_OBSTACLE, CONTACT_PAIR = 1, 2  # bits of a follower's contact flags on /world/contacts
 
@@ -29,15 +39,26 @@ class MetricsAccumulator:
         self._err_sum = np.zeros(n_worlds)  # (W,) sum over steps and followers of ||e||
         self._err_steps = 0
         self._contacts = np.zeros(n_worlds, dtype=np.int64)  # (W,) follower-steps in any contact
-        self._obstacle = np.zeros(n_worlds, dtype=np.int64)  # (W,) follower-steps touching an obstacle
-        self._pair = np.zeros(n_worlds, dtype=np.int64)  # (W,) follower-steps touching another follower
+        self._obstacle = np.zeros(
+            n_worlds, dtype=np.int64
+        )  # (W,) follower-steps touching an obstacle
+        self._pair = np.zeros(
+            n_worlds, dtype=np.int64
+        )  # (W,) follower-steps touching another follower
         self._onsets = np.zeros(n_worlds, dtype=np.int64)  # (W,) starts of a contact
-        self._prev = np.zeros((n_worlds, n_followers), dtype=bool)  # (W, F) in contact at the last step
+        self._prev = np.zeros(
+            (n_worlds, n_followers), dtype=bool
+        )  # (W, F) in contact at the last step
         self._contact_steps = 0
         self._clearance: list[np.ndarray] = []  # T x (W, F) float32
 
-    def add(self, error_norm_m: np.ndarray, obstacle_contact: np.ndarray, pair_contact: np.ndarray,
-            clearance_m: np.ndarray) -> None:
+    def add(
+        self,
+        error_norm_m: np.ndarray,
+        obstacle_contact: np.ndarray,
+        pair_contact: np.ndarray,
+        clearance_m: np.ndarray,
+    ) -> None:
         """One step of the offline world: all (W, F)."""
         self.add_tracking(error_norm_m)
         self.add_contacts(obstacle_contact, pair_contact)
@@ -64,7 +85,11 @@ class MetricsAccumulator:
         F = self._n_followers
         err_pairs = max(self._err_steps, 1) * F
         pairs = max(self._contact_steps, 1) * F
-        clear = np.stack(self._clearance) if self._clearance else np.full((1, self._n_worlds, F), np.nan)
+        clear = (
+            np.stack(self._clearance)
+            if self._clearance
+            else np.full((1, self._n_worlds, F), np.nan)
+        )
         return {
             "tracking_error_m": self._err_sum / err_pairs,
             "tracking_error_sum_m": self._err_sum / max(self._err_steps, 1),
@@ -73,14 +98,21 @@ class MetricsAccumulator:
             "obstacle_contact_pct": 100.0 * self._obstacle / pairs,
             "pair_contact_pct": 100.0 * self._pair / pairs,
             "contact_onsets_per_follower_episode": self._onsets / F,
-            "clearance_p1_m": np.percentile(clear.transpose(1, 0, 2).reshape(self._n_worlds, -1),
-                                            CLEARANCE_PERCENTILE, axis=1),
+            "clearance_p1_m": np.percentile(
+                clear.transpose(1, 0, 2).reshape(self._n_worlds, -1), CLEARANCE_PERCENTILE, axis=1
+            ),
         }
 
     def result(self) -> dict[str, float]:
         """Means over the batch (all episodes have the same length); the clearance percentile is
         taken over the follower-steps of the whole batch."""
-        out = {k: float(np.mean(v)) for k, v in self.per_episode().items() if k != "clearance_p1_m"}
-        clear = np.concatenate([c.ravel() for c in self._clearance]) if self._clearance else np.array([np.nan])
+        out = {
+            k: float(np.mean(v)) for k, v in self.per_episode().items() if k != "clearance_p1_m"
+        }
+        clear = (
+            np.concatenate([c.ravel() for c in self._clearance])
+            if self._clearance
+            else np.array([np.nan])
+        )
         out["clearance_p1_m"] = float(np.percentile(clear, CLEARANCE_PERCENTILE))
         return {k: out[k] for k in METRIC_KEYS}

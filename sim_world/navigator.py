@@ -4,6 +4,7 @@ The paper cites a navigation method it does not describe; this project's navigat
 pure-pursuit of goal points: speed ramps to ``nav_v_max`` at ``nav_a_max``, and the yaw rate
 is ``nav_heading_gain * heading error`` clipped to ``nav_omega_max`` (docs/WORLD.md).
 """
+
 from __future__ import annotations
 
 import math
@@ -21,7 +22,9 @@ def navigator_step(state: np.ndarray, goal_m: np.ndarray, params: WorldParams) -
     err = wrap_angle(np.arctan2(to_goal[:, 1], to_goal[:, 0]) - state[:, ALPHA])
     cmd = state.copy()
     cmd[:, V] = np.minimum(state[:, V] + params.nav_a_max_mps2 * params.dt_s, params.nav_v_max_mps)
-    cmd[:, OMEGA] = np.clip(params.nav_heading_gain * err, -params.nav_omega_max_radps, params.nav_omega_max_radps)
+    cmd[:, OMEGA] = np.clip(
+        params.nav_heading_gain * err, -params.nav_omega_max_radps, params.nav_omega_max_radps
+    )
     out = unicycle_step(cmd, np.zeros((state.shape[0], 2)), params.dt_s)
     out[:, ALPHA] = wrap_angle(out[:, ALPHA])
     return out

@@ -7,6 +7,7 @@ the same obstacles, goals and noise whether it runs alone or in a batch of 512, 
 what makes "seed s" mean one world in evaluation, training and the ROS simulator alike.
 Gaussian noise is drawn per world in blocks of ``block`` steps to amortise call overhead.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -23,7 +24,9 @@ def world_generators(seed: int) -> dict[str, np.random.Generator]:
 class BlockNormal:
     """Standard normal draws of shape ``(n_worlds, *shape)`` per step, one stream per world."""
 
-    def __init__(self, generators: list[np.random.Generator], shape: tuple[int, ...], block: int = 16) -> None:
+    def __init__(
+        self, generators: list[np.random.Generator], shape: tuple[int, ...], block: int = 16
+    ) -> None:
         self._gens = generators
         self._shape = shape
         self._block = block

@@ -1,4 +1,5 @@
 """Scenario generation (paper-notes §3): start slots, obstacles, respawn, navigator goals."""
+
 from __future__ import annotations
 
 import math
@@ -20,7 +21,10 @@ def _clear_of(centre: np.ndarray, radius: float, points: np.ndarray, clearance_m
 
 
 def sample_obstacles(
-    params: WorldParams, rng: np.random.Generator, nav_pos_m: np.ndarray, keep_clear_m: np.ndarray,
+    params: WorldParams,
+    rng: np.random.Generator,
+    nav_pos_m: np.ndarray,
+    keep_clear_m: np.ndarray,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Obstacles of a new episode: centres (O_max, 2), radii (O_max,) with 0 for absent ones.
 
@@ -42,7 +46,9 @@ def sample_obstacles(
     return centres, radii
 
 
-def outside_square(centres_m: np.ndarray, radii_m: np.ndarray, nav_pos_m: np.ndarray, half_width_m: float) -> np.ndarray:
+def outside_square(
+    centres_m: np.ndarray, radii_m: np.ndarray, nav_pos_m: np.ndarray, half_width_m: float
+) -> np.ndarray:
     """Present obstacles whose centre left the square around the navigator: (W, O) bool.
 
     ``centres_m`` (W, O, 2), ``radii_m`` (W, O), ``nav_pos_m`` (W, 2).
@@ -52,7 +58,10 @@ def outside_square(centres_m: np.ndarray, radii_m: np.ndarray, nav_pos_m: np.nda
 
 
 def respawn_obstacle(
-    params: WorldParams, rng: np.random.Generator, nav_pos_m: np.ndarray, nav_heading_rad: float,
+    params: WorldParams,
+    rng: np.random.Generator,
+    nav_pos_m: np.ndarray,
+    nav_heading_rad: float,
     followers_m: np.ndarray,
 ) -> tuple[np.ndarray, float]:
     """A replacement obstacle in the part of the square ahead of the navigator.
@@ -67,13 +76,19 @@ def respawn_obstacle(
         r = rng.uniform(params.obstacle_radius_min_m, params.obstacle_radius_max_m)
         offset = rng.uniform(-hw, hw, size=2)
         c = nav_pos_m + offset
-        if offset @ ahead >= params.respawn_ahead_m and _clear_of(c, r, followers_m, params.d_risk_m):
+        if offset @ ahead >= params.respawn_ahead_m and _clear_of(
+            c, r, followers_m, params.d_risk_m
+        ):
             return c, r
 
 
-def next_goal(params: WorldParams, rng: np.random.Generator, from_m: np.ndarray, heading_rad: float) -> np.ndarray:
+def next_goal(
+    params: WorldParams, rng: np.random.Generator, from_m: np.ndarray, heading_rad: float
+) -> np.ndarray:
     """The navigator's next goal: a distance in [nav_goal_min, nav_goal_max] along a bearing
     within +/- nav_goal_spread of its heading. Returns (2,)."""
     dist = rng.uniform(params.nav_goal_min_m, params.nav_goal_max_m)
-    bearing = heading_rad + math.radians(rng.uniform(-params.nav_goal_spread_deg, params.nav_goal_spread_deg))
+    bearing = heading_rad + math.radians(
+        rng.uniform(-params.nav_goal_spread_deg, params.nav_goal_spread_deg)
+    )
     return from_m + dist * np.array([math.cos(bearing), math.sin(bearing)])

@@ -3,6 +3,7 @@
 Agent 0 is the navigator, agents 1..F the followers. Bearings a follower measures are in its
 own frame (antenna array on the robot); the navigator broadcasts world-frame bearings theta_0j.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -43,8 +44,12 @@ def relative_geometry(agent_pos_m: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 def measure_agents(
-    agent_pos_m: np.ndarray, follower_heading_rad: np.ndarray, connection_zone_m: float,
-    range_noise: np.ndarray, bearing_noise: np.ndarray, broadcast_noise: np.ndarray,
+    agent_pos_m: np.ndarray,
+    follower_heading_rad: np.ndarray,
+    connection_zone_m: float,
+    range_noise: np.ndarray,
+    bearing_noise: np.ndarray,
+    broadcast_noise: np.ndarray,
 ) -> dict[str, np.ndarray]:
     """Range/bearing of every agent seen from each follower, and the navigator's broadcast.
 

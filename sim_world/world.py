@@ -4,6 +4,7 @@ One ``World`` serves training, evaluation and the ROS ``sim_world`` node. Step o
 clip inputs -> integrate followers (eq. 5) + process noise -> limits -> navigator ->
 contacts -> navigator goals -> obstacle respawn.
 """
+
 from __future__ import annotations
 
 from typing import Sequence
@@ -12,8 +13,8 @@ import numpy as np
 
 from sim_world import lidar, scenario
 from sim_world.beams import BeamGeometry
-from sim_world.dynamics import ALPHA, X, Y, apply_limits, clip_inputs, process_noise, unicycle_step
 from sim_world.contact import obstacle_clearance, resolve_contacts
+from sim_world.dynamics import ALPHA, X, Y, apply_limits, clip_inputs, process_noise, unicycle_step
 from sim_world.navigator import NavigatorPlan
 from sim_world.params import WorldParams
 from sim_world.rng import BlockNormal, NormalPool, world_generators
@@ -30,7 +31,9 @@ class World:
         self.n_followers = params.n_followers
         self.geom = BeamGeometry.from_params(params)
         self.slots_m = scenario.formation_slots(params)  # (F, 2)
-        self.formation_slots_m = self.slots_m  # (F, 2) every follower's slot by agent id (all are here)
+        self.formation_slots_m = (
+            self.slots_m
+        )  # (F, 2) every follower's slot by agent id (all are here)
         self._noise_std = params.noise_scale * np.sqrt(params.process_noise_cov)  # (5,)
         self.reset()
 
@@ -48,7 +51,9 @@ class World:
         self._lidar = NormalPool([g["lidar"] for g in gens])
         self._sensing = BlockNormal([g["sensing"] for g in gens], (F, 2 * (F + 1) + 1))
         self.step_count = 0
-        self.nav_state = np.stack([nav.state for nav in self._navigators])  # (W, 5) navigator [x, y, v, alpha, omega]
+        self.nav_state = np.stack(
+            [nav.state for nav in self._navigators]
+        )  # (W, 5) navigator [x, y, v, alpha, omega]
         self.state = np.zeros((W, F, 5))  # (W, F, 5) followers
         self.state[..., :2] = self.slots_m[None]
         self.state[..., ALPHA] = self.nav_state[:, None, ALPHA]
@@ -56,7 +61,8 @@ class World:
         self.obs_radius_m = np.zeros((W, p.obstacles_max))  # (W, O), 0 = absent
         for w, rng in enumerate(self._scenario_rng):
             self.obs_centre_m[w], self.obs_radius_m[w] = scenario.sample_obstacles(
-                p, rng, self.nav_state[w, :2], self.slots_m + self.nav_state[w, :2])
+                p, rng, self.nav_state[w, :2], self.slots_m + self.nav_state[w, :2]
+            )
         self.contact = np.zeros((W, F), dtype=bool)  # (W, F) with an obstacle or another follower
         self.obstacle_contact = np.zeros((W, F), dtype=bool)  # (W, F)
         self.pair_contact = np.zeros((W, F), dtype=bool)  # (W, F)
@@ -76,13 +82,21 @@ class World:
         if nav_state is None:
             nav_state = np.stack([nav.step() for nav in self._navigators])
         self.nav_state = np.asarray(nav_state, dtype=np.float64).copy()
-        self.obstacle_contact, self.pair_contact = resolve_contacts(self.state, self.obs_centre_m, self.obs_radius_m,
-                                                                    p.body_radius_m)
+        self.obstacle_contact, self.pair_contact = resolve_contacts(
+            self.state, self.obs_centre_m, self.obs_radius_m, p.body_radius_m
+        )
         self.contact = self.obstacle_contact | self.pair_contact
-        out = scenario.outside_square(self.obs_centre_m, self.obs_radius_m, self.nav_state[:, :2], p.area_half_width_m)
+        out = scenario.outside_square(
+            self.obs_centre_m, self.obs_radius_m, self.nav_state[:, :2], p.area_half_width_m
+        )
         for w, o in zip(*np.nonzero(out)):
             self.obs_centre_m[w, o], self.obs_radius_m[w, o] = scenario.respawn_obstacle(
-                p, self._scenario_rng[w], self.nav_state[w, :2], self.nav_state[w, ALPHA], self.state[w, :, :2])
+                p,
+                self._scenario_rng[w],
+                self.nav_state[w, :2],
+                self.nav_state[w, ALPHA],
+                self.state[w, :, :2],
+            )
         self.step_count += 1
         return self.contact
 
@@ -97,7 +111,9 @@ class World:
 
     def clearance_m(self) -> np.ndarray:
         """Distance from every footprint to the nearest obstacle surface (W, F), +inf without obstacles."""
-        return obstacle_clearance(self.state[..., :2], self.obs_centre_m, self.obs_radius_m, self.params.body_radius_m)
+        return obstacle_clearance(
+            self.state[..., :2], self.obs_centre_m, self.obs_radius_m, self.params.body_radius_m
+        )
 
     def agent_positions(self) -> np.ndarray:
         """(W, F + 1, 2), navigator first."""
@@ -105,8 +121,14 @@ class World:
 
     def scan(self) -> np.ndarray:
         """Noisy lidar of every follower: (W, F, B), +inf = no return."""
-        ranges = lidar.cast(self.state[..., :2], self.state[..., ALPHA], self.obs_centre_m, self.obs_radius_m,
-                          self.params.body_radius_m, self.geom)
+        ranges = lidar.cast(
+            self.state[..., :2],
+            self.state[..., ALPHA],
+            self.obs_centre_m,
+            self.obs_radius_m,
+            self.params.body_radius_m,
+            self.geom,
+        )
         lidar.add_noise_inplace(ranges, self.params.lidar_noise_std_m, self.geom, self._lidar)
         # a LaserScan carries float32 ranges: round here so offline and ROS runs read the same numbers
         return ranges.astype(np.float32).astype(np.float64)
@@ -116,11 +138,17 @@ class World:
         p, F = self.params, self.n_followers
         n = self._sensing.draw()  # (W, F, 2N + 1)
         agents = measure_agents(
-            self.agent_positions(), self.state[..., ALPHA], p.connection_zone_m,
-            p.range_noise_std_m * n[..., : F + 1], p.bearing_noise_std_rad * n[..., F + 1: 2 * F + 2],
+            self.agent_positions(),
+            self.state[..., ALPHA],
+            p.connection_zone_m,
+            p.range_noise_std_m * n[..., : F + 1],
+            p.bearing_noise_std_rad * n[..., F + 1 : 2 * F + 2],
             p.bearing_noise_std_rad * n[..., -1],
         )
         return Measurements(
-            scan_m=self.scan(), speed_mps=self.state[..., 2].copy(), heading_rad=self.state[..., ALPHA].copy(),
-            yaw_rate_radps=self.state[..., 4].copy(), **agents,
+            scan_m=self.scan(),
+            speed_mps=self.state[..., 2].copy(),
+            heading_rad=self.state[..., ALPHA].copy(),
+            yaw_rate_radps=self.state[..., 4].copy(),
+            **agents,
         )

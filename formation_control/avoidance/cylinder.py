@@ -1,5 +1,6 @@
 """Virtual cylinders from scan intervals: the paper's triangle circumcircle, or a least-squares
 circle over every point of the interval; a documented default when no circle fits."""
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -17,7 +18,9 @@ class Cylinders:
     centre_m: np.ndarray  # (..., 2, 2) cylinder centre in the robot frame (x forward, y left)
     radius_m: np.ndarray  # (..., 2)
     rays: np.ndarray  # (..., 2, 3, 2) [range_m, angle_rad] of the start, shortest (m) and end rays
-    fitted: np.ndarray  # (..., 2) bool: a circle was fitted (False: default cylinder or no interval)
+    fitted: (
+        np.ndarray
+    )  # (..., 2) bool: a circle was fitted (False: default cylinder or no interval)
 
     @property
     def shortest_m(self) -> np.ndarray:
@@ -25,7 +28,9 @@ class Cylinders:
         return self.rays[..., 1, 0]
 
 
-def circumcircle(p1: np.ndarray, p2: np.ndarray, p3: np.ndarray, eps: float = 1e-9) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def circumcircle(
+    p1: np.ndarray, p2: np.ndarray, p3: np.ndarray, eps: float = 1e-9
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Circle through three points (..., 2): centre (..., 2), radius (...), ok (...) (not collinear)."""
     a, b = p2 - p1, p3 - p1
     d = 2.0 * (a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0])
@@ -47,7 +52,9 @@ def lsq_circle(xy: np.ndarray, mask: np.ndarray) -> tuple[np.ndarray, np.ndarray
     x, y = xy[..., 0], xy[..., 1]
     z = x * x + y * y
     cols = [x, y, np.ones_like(x)]
-    A = np.stack([np.stack([np.sum(w * ci * cj, axis=-1) for cj in cols], axis=-1) for ci in cols], axis=-2)
+    A = np.stack(
+        [np.stack([np.sum(w * ci * cj, axis=-1) for cj in cols], axis=-1) for ci in cols], axis=-2
+    )
     rhs = -np.stack([np.sum(w * ci * z, axis=-1) for ci in cols], axis=-1)
     det = np.linalg.det(A)
     ok = (mask.sum(axis=-1) >= 3) & (np.abs(det) > 1e-12)
@@ -59,7 +66,9 @@ def lsq_circle(xy: np.ndarray, mask: np.ndarray) -> tuple[np.ndarray, np.ndarray
     return centre, np.sqrt(np.maximum(r2, 0.0)), ok
 
 
-def virtual_cylinders(ranges_m: np.ndarray, angles_rad: np.ndarray, iv: Intervals, p: AvoidanceParams) -> Cylinders:
+def virtual_cylinders(
+    ranges_m: np.ndarray, angles_rad: np.ndarray, iv: Intervals, p: AvoidanceParams
+) -> Cylinders:
     """The virtual cylinder of each side's foremost interval (paper Section 4.1 and its Remark).
 
     Degenerate cases (fewer than 3 rays, collinear points, no positive radius, a radius above
@@ -76,8 +85,13 @@ def virtual_cylinders(ranges_m: np.ndarray, angles_rad: np.ndarray, iv: Interval
 
     ang = np.broadcast_to(angles_rad[iv.order], r.shape)
     keys = np.stack([start, m, end], axis=-1)  # (..., 2, 3)
-    rays = np.stack([np.take_along_axis(np.where(mask, r, 0.0), keys, -1), np.take_along_axis(ang, keys, -1)], -1)
-    pts = np.stack([rays[..., 0] * np.cos(rays[..., 1]), rays[..., 0] * np.sin(rays[..., 1])], axis=-1)  # (...,2,3,2)
+    rays = np.stack(
+        [np.take_along_axis(np.where(mask, r, 0.0), keys, -1), np.take_along_axis(ang, keys, -1)],
+        -1,
+    )
+    pts = np.stack(
+        [rays[..., 0] * np.cos(rays[..., 1]), rays[..., 0] * np.sin(rays[..., 1])], axis=-1
+    )  # (...,2,3,2)
     if p.circle_fit == "triangle":
         centre, radius, ok = circumcircle(pts[..., 0, :], pts[..., 1, :], pts[..., 2, :])
         ok &= has_inner
@@ -85,7 +99,11 @@ def virtual_cylinders(ranges_m: np.ndarray, angles_rad: np.ndarray, iv: Interval
         centre, radius, ok = lsq_circle(xy, mask)
     pm = pts[..., 1, :]
     pm_norm = np.maximum(np.hypot(pm[..., 0], pm[..., 1]), 1e-9)
-    ok &= (radius <= p.max_radius_m) & (np.hypot(centre[..., 0], centre[..., 1]) > pm_norm) & iv.valid
+    ok &= (
+        (radius <= p.max_radius_m)
+        & (np.hypot(centre[..., 0], centre[..., 1]) > pm_norm)
+        & iv.valid
+    )
     span = pts[..., 2, :] - pts[..., 0, :]
     chord = 0.5 * np.hypot(span[..., 0], span[..., 1])
     r_def = np.minimum(np.maximum(p.default_radius_m, chord), p.max_radius_m)
@@ -94,6 +112,8 @@ def virtual_cylinders(ranges_m: np.ndarray, angles_rad: np.ndarray, iv: Interval
     radius = np.where(ok, radius, r_def)
     valid = iv.valid
     return Cylinders(
-        centre_m=np.where(valid[..., None], centre, 0.0), radius_m=np.where(valid, radius, 0.0),
-        rays=np.where(valid[..., None, None], rays, 0.0), fitted=ok & valid,
+        centre_m=np.where(valid[..., None], centre, 0.0),
+        radius_m=np.where(valid, radius, 0.0),
+        rays=np.where(valid[..., None, None], rays, 0.0),
+        fitted=ok & valid,
     )

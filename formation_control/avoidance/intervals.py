@@ -7,11 +7,13 @@ its side and that carries on across the heading belongs to both sides: it is kep
 that holds more of its beams (ties: LHS), so the robot passes it on the other side, and the
 other side drops it.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
 
 import numpy as np
+
 
 @dataclass
 class Intervals:
@@ -23,7 +25,9 @@ class Intervals:
     u_rad: np.ndarray  # (2, S) outward angle of each front beam per side
     order: np.ndarray  # (2, S) beam index of each u-ordered front beam per side
     first_positive: int  # index of the first beam with u > 0
-    hit: np.ndarray | None  # (..., 2, S) bool: a return closer than the detection range (reference path only)
+    hit: (
+        np.ndarray | None
+    )  # (..., 2, S) bool: a return closer than the detection range (reference path only)
 
 
 def front_beams(angles_rad: np.ndarray) -> tuple[np.ndarray, np.ndarray, int]:
@@ -50,11 +54,13 @@ def _bridge_gaps(hit: np.ndarray, gap: int) -> np.ndarray:
     for a in range(1, gap + 1):
         for b in range(1, gap + 2 - a):
             # out[j] |= hit[j - a] & hit[j + b]
-            out[..., a: n - b] |= hit[..., : n - a - b] & hit[..., a + b:]
+            out[..., a : n - b] |= hit[..., : n - a - b] & hit[..., a + b :]
     return out
 
 
-def find_intervals(ranges_m: np.ndarray, angles_rad: np.ndarray, detect_range_m: float, gap_beams: int) -> Intervals:
+def find_intervals(
+    ranges_m: np.ndarray, angles_rad: np.ndarray, detect_range_m: float, gap_beams: int
+) -> Intervals:
     """Foremost interval per side from scans ``ranges_m`` (..., B) with beam angles (B,)."""
     order, u, i0 = front_beams(angles_rad)
     hit = ranges_m[..., order] < detect_range_m  # (..., 2, S)
@@ -79,7 +85,9 @@ def find_intervals(ranges_m: np.ndarray, angles_rad: np.ndarray, detect_range_m:
     return Intervals(valid, start, end, u, order, i0, hit)
 
 
-def interval_points(ranges_m: np.ndarray, angles_rad: np.ndarray, iv: Intervals) -> tuple[np.ndarray, np.ndarray]:
+def interval_points(
+    ranges_m: np.ndarray, angles_rad: np.ndarray, iv: Intervals
+) -> tuple[np.ndarray, np.ndarray]:
     """Points of each side's interval in the robot frame and their mask.
 
     Returns ``xy`` (..., 2, S, 2) and ``mask`` (..., 2, S) (true returns inside [start, end]).

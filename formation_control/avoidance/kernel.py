@@ -6,6 +6,7 @@ for a controller node: on one robot that beats the numpy reference's hundred sma
 operations, and the node never loads numba (memory). Same rules, same outputs as the numpy
 reference; ``test_avoidance_fast.py`` checks both ways against it.
 """
+
 from __future__ import annotations
 
 import math
@@ -17,8 +18,25 @@ from formation_control.avoidance.intervals import Intervals, front_beams
 from formation_control.avoidance.params import AvoidanceParams
 
 
-def robot_cylinders(ranges, order, cs, sn, i0, detect, gap, lsq, default_r, max_r,
-                    valid, start, end, centre, radius, rays, fitted):  # pragma: no cover - also jitted
+def robot_cylinders(
+    ranges,
+    order,
+    cs,
+    sn,
+    i0,
+    detect,
+    gap,
+    lsq,
+    default_r,
+    max_r,
+    valid,
+    start,
+    end,
+    centre,
+    radius,
+    rays,
+    fitted,
+):  # pragma: no cover - also jitted
     """One robot's scan ``ranges`` (B,) -> per side: valid, start, end (2,), centre (2, 2),
     radius (2,), rays (2, 3, 2), fitted (2,), written in place. ``order``, ``cs``, ``sn`` (2, S):
     u-ordered front beams and their cos/sin; ``i0`` the first beam with u > 0."""
@@ -107,12 +125,28 @@ def robot_cylinders(ranges, order, cs, sn, i0, detect, gap, lsq, default_r, max_
                     sxz += x * z
                     syz += y * z
                     sz += z
-            det = sxx * (syy * sw - sy * sy) - sxy * (sxy * sw - sy * sx) + sx * (sxy * sy - syy * sx)
+            det = (
+                sxx * (syy * sw - sy * sy)
+                - sxy * (sxy * sw - sy * sx)
+                + sx * (sxy * sy - syy * sx)
+            )
             if sw >= 3.0 and abs(det) > 1e-12:
                 b0, b1, b2 = -sxz, -syz, -sz
-                d_ = (b0 * (syy * sw - sy * sy) - sxy * (b1 * sw - sy * b2) + sx * (b1 * sy - syy * b2)) / det
-                e_ = (sxx * (b1 * sw - b2 * sy) - b0 * (sxy * sw - sy * sx) + sx * (sxy * b2 - b1 * sx)) / det
-                g_ = (sxx * (syy * b2 - sy * b1) - sxy * (sxy * b2 - b1 * sx) + b0 * (sxy * sy - syy * sx)) / det
+                d_ = (
+                    b0 * (syy * sw - sy * sy)
+                    - sxy * (b1 * sw - sy * b2)
+                    + sx * (b1 * sy - syy * b2)
+                ) / det
+                e_ = (
+                    sxx * (b1 * sw - b2 * sy)
+                    - b0 * (sxy * sw - sy * sx)
+                    + sx * (sxy * b2 - b1 * sx)
+                ) / det
+                g_ = (
+                    sxx * (syy * b2 - sy * b1)
+                    - sxy * (sxy * b2 - b1 * sx)
+                    + b0 * (sxy * sy - syy * sx)
+                ) / det
                 cx, cy = -0.5 * d_, -0.5 * e_
                 r2 = cx * cx + cy * cy - g_
                 if r2 > 0.0:
@@ -148,18 +182,72 @@ class LoopCylinders:
         """Intervals (``hit`` left None) and cylinders of scans (W, F, B)."""
         ranges = np.ascontiguousarray(ranges_m, dtype=np.float64)
         W, F = ranges.shape[:2]
-        out = (np.empty((W, F, 2), dtype=bool), np.empty((W, F, 2), dtype=np.int64), np.empty((W, F, 2), dtype=np.int64),
-               np.empty((W, F, 2, 2)), np.empty((W, F, 2)), np.empty((W, F, 2, 3, 2)), np.empty((W, F, 2), dtype=bool))
+        out = (
+            np.empty((W, F, 2), dtype=bool),
+            np.empty((W, F, 2), dtype=np.int64),
+            np.empty((W, F, 2), dtype=np.int64),
+            np.empty((W, F, 2, 2)),
+            np.empty((W, F, 2)),
+            np.empty((W, F, 2, 3, 2)),
+            np.empty((W, F, 2), dtype=bool),
+        )
         p = self.p
-        self._run(ranges, self.order, self.cos, self.sin, self.i0, p.detect_range_m, p.gap_beams,
-                  p.circle_fit == "lsq", p.default_radius_m, p.max_radius_m, *out)
+        self._run(
+            ranges,
+            self.order,
+            self.cos,
+            self.sin,
+            self.i0,
+            p.detect_range_m,
+            p.gap_beams,
+            p.circle_fit == "lsq",
+            p.default_radius_m,
+            p.max_radius_m,
+            *out,
+        )
         valid, start, end, centre, radius, rays, fitted = out
-        return Intervals(valid, start, end, self.u, self.order, self.i0, None), Cylinders(centre, radius, rays, fitted)
+        return Intervals(valid, start, end, self.u, self.order, self.i0, None), Cylinders(
+            centre, radius, rays, fitted
+        )
 
     @staticmethod
-    def _run(ranges, order, cs, sn, i0, detect, gap, lsq, default_r, max_r, valid, start, end, centre, radius, rays,
-             fitted) -> None:
+    def _run(
+        ranges,
+        order,
+        cs,
+        sn,
+        i0,
+        detect,
+        gap,
+        lsq,
+        default_r,
+        max_r,
+        valid,
+        start,
+        end,
+        centre,
+        radius,
+        rays,
+        fitted,
+    ) -> None:
         for w in range(ranges.shape[0]):
             for f in range(ranges.shape[1]):
-                robot_cylinders(ranges[w, f], order, cs, sn, i0, detect, gap, lsq, default_r, max_r, valid[w, f],
-                                start[w, f], end[w, f], centre[w, f], radius[w, f], rays[w, f], fitted[w, f])
+                robot_cylinders(
+                    ranges[w, f],
+                    order,
+                    cs,
+                    sn,
+                    i0,
+                    detect,
+                    gap,
+                    lsq,
+                    default_r,
+                    max_r,
+                    valid[w, f],
+                    start[w, f],
+                    end[w, f],
+                    centre[w, f],
+                    radius[w, f],
+                    rays[w, f],
+                    fitted[w, f],
+                )

@@ -23,6 +23,7 @@ addition to eq. (10): the avoidance cost depends on it, so the policy is given i
 block is optional within version 3: a residual policy (docs/TRAINING.md) declares its base
 controller in policy.json, and its observation ends with that controller's normalised action.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -35,7 +36,14 @@ E_OBS_MAX_M = 3.0  # norm clip of e in the observation; training starts follower
 
 def obs_layout(n_neighbours: int, base: bool = False) -> list[tuple[str, int]]:
     """(block name, width) in order; ``base``: with the residual policy's base action."""
-    blocks = [("e", 2), ("own", 4), ("neighbours", 2 * n_neighbours), ("sensor", 12), ("cylinders", 6), ("stream", 4)]
+    blocks = [
+        ("e", 2),
+        ("own", 4),
+        ("neighbours", 2 * n_neighbours),
+        ("sensor", 12),
+        ("cylinders", 6),
+        ("stream", 4),
+    ]
     return blocks + [("base", 2)] if base else blocks
 
 
@@ -43,8 +51,13 @@ def obs_width(n_neighbours: int, base: bool = False) -> int:
     return sum(n for _, n in obs_layout(n_neighbours, base))
 
 
-def nearest_neighbours(range_m: np.ndarray, bearing_rad: np.ndarray, in_range: np.ndarray, k: int,
-                       absent_range_m: float) -> np.ndarray:
+def nearest_neighbours(
+    range_m: np.ndarray,
+    bearing_rad: np.ndarray,
+    in_range: np.ndarray,
+    k: int,
+    absent_range_m: float,
+) -> np.ndarray:
     """K nearest followers' (range, bearing), nearest first: (W, F, 2K). Column 0 (navigator) is skipped."""
     r = np.where(in_range[..., 1:], range_m[..., 1:], np.inf)
     b = np.where(in_range[..., 1:], bearing_rad[..., 1:], 0.0)
@@ -54,13 +67,17 @@ def nearest_neighbours(range_m: np.ndarray, bearing_rad: np.ndarray, in_range: n
     order = np.argsort(r, axis=-1, kind="stable")[..., :k]
     r, b = np.take_along_axis(r, order, -1), np.take_along_axis(b, order, -1)
     present = np.isfinite(r)
-    return np.stack([np.where(present, r, absent_range_m), np.where(present, b, 0.0)], axis=-1).reshape(*r.shape[:-1], 2 * k)
+    return np.stack(
+        [np.where(present, r, absent_range_m), np.where(present, b, 0.0)], axis=-1
+    ).reshape(*r.shape[:-1], 2 * k)
 
 
 def to_robot_frame(vec: np.ndarray, heading_rad: np.ndarray) -> np.ndarray:
     """World-frame vectors (..., 2) rotated into the frame of robots with heading (...)."""
     c, s = np.cos(heading_rad), np.sin(heading_rad)
-    return np.stack([c * vec[..., 0] + s * vec[..., 1], -s * vec[..., 0] + c * vec[..., 1]], axis=-1)
+    return np.stack(
+        [c * vec[..., 0] + s * vec[..., 1], -s * vec[..., 0] + c * vec[..., 1]], axis=-1
+    )
 
 
 def clip_norm(vec: np.ndarray, max_norm: float) -> np.ndarray:
@@ -70,20 +87,33 @@ def clip_norm(vec: np.ndarray, max_norm: float) -> np.ndarray:
 
 
 def build_observation(
-    e_m: np.ndarray, nav_velocity_mps: np.ndarray, heading_rad: np.ndarray, speed_mps: np.ndarray,
-    yaw_rate_radps: np.ndarray, neighbours: np.ndarray, cyl: Cylinders, avoid: np.ndarray, c_error: np.ndarray,
+    e_m: np.ndarray,
+    nav_velocity_mps: np.ndarray,
+    heading_rad: np.ndarray,
+    speed_mps: np.ndarray,
+    yaw_rate_radps: np.ndarray,
+    neighbours: np.ndarray,
+    cyl: Cylinders,
+    avoid: np.ndarray,
+    c_error: np.ndarray,
     detect_range_m: float,
 ) -> np.ndarray:
     """Concatenate the blocks of ``obs_layout`` into (W, F, width) float32. ``e_m`` and
     ``nav_velocity_mps`` (W, F, 2) are in the world frame."""
-    rays = np.where(avoid[..., None, None], cyl.rays, np.array([detect_range_m, 0.0]))  # (W, F, 2, 3, 2)
+    rays = np.where(
+        avoid[..., None, None], cyl.rays, np.array([detect_range_m, 0.0])
+    )  # (W, F, 2, 3, 2)
     v0 = to_robot_frame(nav_velocity_mps, heading_rad)
     blocks = [
         to_robot_frame(clip_norm(np.nan_to_num(e_m, nan=0.0), E_OBS_MAX_M), heading_rad),
         np.stack([v0[..., 0], v0[..., 1], speed_mps, yaw_rate_radps], axis=-1),
         neighbours,
         rays.reshape(*rays.shape[:-3], 12),
-        np.concatenate([cyl.centre_m, cyl.radius_m[..., None]], axis=-1).reshape(*avoid.shape[:-1], 6),
-        np.stack([avoid.astype(float), np.where(avoid, c_error, 0.0)], axis=-1).reshape(*avoid.shape[:-1], 4),
+        np.concatenate([cyl.centre_m, cyl.radius_m[..., None]], axis=-1).reshape(
+            *avoid.shape[:-1], 6
+        ),
+        np.stack([avoid.astype(float), np.where(avoid, c_error, 0.0)], axis=-1).reshape(
+            *avoid.shape[:-1], 4
+        ),
     ]
     return np.concatenate(blocks, axis=-1).astype(np.float32)

@@ -1,4 +1,5 @@
 """Stream function of eq. (4), c_bound, and the per-robot avoidance state of Algorithm 1."""
+
 from __future__ import annotations
 
 import math
@@ -11,10 +12,14 @@ from formation_control.avoidance.kernel import LoopCylinders
 from formation_control.avoidance.params import AvoidanceParams
 
 BACKENDS = ("numba", "python", "numpy")
-SIDE_SIGN = np.array([-1.0, 1.0])  # the robot passes an LHS cylinder on its right (psi < 0), RHS on its left
+SIDE_SIGN = np.array(
+    [-1.0, 1.0]
+)  # the robot passes an LHS cylinder on its right (psi < 0), RHS on its left
 
 
-def stream_value(x_m: np.ndarray, y_m: np.ndarray, radius_m: np.ndarray, flow_speed: float) -> np.ndarray:
+def stream_value(
+    x_m: np.ndarray, y_m: np.ndarray, radius_m: np.ndarray, flow_speed: float
+) -> np.ndarray:
     """psi = U y - U r^2 y / (x^2 + y^2) in the cylinder frame (flow along +x); 0 inside the cylinder."""
     rho2 = np.maximum(x_m * x_m + y_m * y_m, radius_m * radius_m)
     return flow_speed * y_m * (1.0 - radius_m * radius_m / np.where(rho2 > 0.0, rho2, 1.0))
@@ -46,7 +51,9 @@ class StreamAvoidance:
     the (bound-checked) current c.
     """
 
-    def __init__(self, params: AvoidanceParams, angles_rad: np.ndarray, backend: str = "numba") -> None:
+    def __init__(
+        self, params: AvoidanceParams, angles_rad: np.ndarray, backend: str = "numba"
+    ) -> None:
         """``backend``: 'numba' (the batched fast path), 'python' (the same loops in the
         interpreter: fastest for one robot, and a controller then never imports numba) or 'numpy'
         (the reference both are tested against)."""
@@ -85,7 +92,11 @@ class StreamAvoidance:
             self._avoid = np.zeros_like(avoid)
             self._alpha_start = np.zeros_like(start_u)
             self.c_desired = np.zeros_like(c)
-        same = self._avoid & avoid & (start_u >= self._alpha_start - math.radians(p.same_tolerance_deg))
+        same = (
+            self._avoid
+            & avoid
+            & (start_u >= self._alpha_start - math.radians(p.same_tolerance_deg))
+        )
         self.c_desired = np.where(avoid & ~same, bounded, np.where(avoid, self.c_desired, 0.0))
         self._avoid, self._alpha_start = avoid, np.where(avoid, start_u, 0.0)
         return iv, cyl, c

@@ -15,6 +15,7 @@ braking above the cap. Near the front of a cylinder the flow is weak and can poi
 when the cap on that heading falls below ``min_avoid_speed``, the robot turns to the surface
 tangent on its passing side instead (and turns on the spot when stopped).
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -23,8 +24,12 @@ import numpy as np
 
 from formation_control.avoidance.params import AvoidanceParams
 from formation_control.avoidance.stream import StreamAvoidance, bound_value, stream_value
-from formation_control.controllers.tracking import (TrackingController, TrackingParams, speed_and_heading_error,
-                                                     steer_to_inputs)
+from formation_control.controllers.tracking import (
+    TrackingController,
+    TrackingParams,
+    speed_and_heading_error,
+    steer_to_inputs,
+)
 from sim_world.dynamics import wrap_angle
 from sim_world.params import WorldParams, spec
 from sim_world.sensing import Measurements
@@ -33,15 +38,32 @@ from sim_world.sensing import Measurements
 @dataclass(frozen=True)
 class StreamControllerParams:
     risk_distance_m: float = spec(
-        2.0, "The controller's d_risk and detection range [m] (the policies' observation keeps the paper's 0.7 m)",
-        0.0, 10.0)
-    k_stream: float = spec(1.0, "Heading offset per unit of stream value short of c_bound [rad/(m^2/s)]", 0.0, 100.0)
-    max_offset_rad: float = spec(1.5, "Largest heading offset from the tracking direction while avoiding [rad]", 0.0, 3.2)
-    stop_margin_m: float = spec(0.35, "Braking target: distance kept from the nearest return ahead [m]", 0.0, 10.0)
-    min_avoid_speed_mps: float = spec(0.05, "Speed kept while avoiding, so the robot can get round [m/s]", 0.0, 10.0)
-    brake_cone_deg: float = spec(20.0, "Returns within +/- this angle of the commanded heading cap the speed [deg]",
-                                 0.0, 180.0)
-    travel_cone_deg: float = spec(15.0, "And so do returns within +/- this angle of the current heading [deg]", 0.0, 180.0)
+        2.0,
+        "The controller's d_risk and detection range [m] (the policies' observation keeps the paper's 0.7 m)",
+        0.0,
+        10.0,
+    )
+    k_stream: float = spec(
+        1.0, "Heading offset per unit of stream value short of c_bound [rad/(m^2/s)]", 0.0, 100.0
+    )
+    max_offset_rad: float = spec(
+        1.5, "Largest heading offset from the tracking direction while avoiding [rad]", 0.0, 3.2
+    )
+    stop_margin_m: float = spec(
+        0.35, "Braking target: distance kept from the nearest return ahead [m]", 0.0, 10.0
+    )
+    min_avoid_speed_mps: float = spec(
+        0.05, "Speed kept while avoiding, so the robot can get round [m/s]", 0.0, 10.0
+    )
+    brake_cone_deg: float = spec(
+        20.0,
+        "Returns within +/- this angle of the commanded heading cap the speed [deg]",
+        0.0,
+        180.0,
+    )
+    travel_cone_deg: float = spec(
+        15.0, "And so do returns within +/- this angle of the current heading [deg]", 0.0, 180.0
+    )
 
 
 def flow_direction(centre_m: np.ndarray, radius_m: np.ndarray) -> np.ndarray:
@@ -54,8 +76,14 @@ def flow_direction(centre_m: np.ndarray, radius_m: np.ndarray) -> np.ndarray:
     return np.arctan2(v, u)
 
 
-def goal_frame_offset(centre_m: np.ndarray, radius_m: np.ndarray, goal_rad: np.ndarray, d_stop_m: float,
-                      flow_speed: float, k_stream: float) -> tuple[np.ndarray, np.ndarray]:
+def goal_frame_offset(
+    centre_m: np.ndarray,
+    radius_m: np.ndarray,
+    goal_rad: np.ndarray,
+    d_stop_m: float,
+    flow_speed: float,
+    k_stream: float,
+) -> tuple[np.ndarray, np.ndarray]:
     """Heading offset from the goal direction per side: flow direction plus the push out to c_bound.
 
     ``centre_m`` (..., 2, 2) cylinder centres in the robot frame, ``radius_m`` (..., 2), and
@@ -66,26 +94,41 @@ def goal_frame_offset(centre_m: np.ndarray, radius_m: np.ndarray, goal_rad: np.n
     x = c * centre_m[..., 0] + s * centre_m[..., 1]  # centre in the goal frame (turned by -goal)
     y = -s * centre_m[..., 0] + c * centre_m[..., 1]
     psi = stream_value(-x, -y, radius_m, flow_speed)
-    side = np.where(psi >= 0.0, 1.0, -1.0)  # pass on the side the robot is on: +1 = cylinder on its right
+    side = np.where(
+        psi >= 0.0, 1.0, -1.0
+    )  # pass on the side the robot is on: +1 = cylinder on its right
     c_desired = side * np.maximum(np.abs(psi), np.abs(bound_value(radius_m, d_stop_m, flow_speed)))
-    push = np.where(x > -radius_m, k_stream * (c_desired - psi), 0.0)  # until the cylinder is behind
+    push = np.where(
+        x > -radius_m, k_stream * (c_desired - psi), 0.0
+    )  # until the cylinder is behind
     return flow_direction(np.stack([x, y], axis=-1), radius_m) + push, side
 
 
 class StreamController:
-    def __init__(self, world: WorldParams, slots_m: np.ndarray, angles_rad: np.ndarray,
-                 avoidance: AvoidanceParams | None = None, gains: StreamControllerParams | None = None,
-                 tracking: TrackingParams | None = None, backend: str = "numba",
-                 formation_slots_m: np.ndarray | None = None) -> None:
+    def __init__(
+        self,
+        world: WorldParams,
+        slots_m: np.ndarray,
+        angles_rad: np.ndarray,
+        avoidance: AvoidanceParams | None = None,
+        gains: StreamControllerParams | None = None,
+        tracking: TrackingParams | None = None,
+        backend: str = "numba",
+        formation_slots_m: np.ndarray | None = None,
+    ) -> None:
         """``avoidance`` defaults to the paper's parameters with d_risk and the detection range
         both ``gains.risk_distance_m``."""
         self.world = world
         self.gains = gains or StreamControllerParams()
         self.tracking = TrackingController(world, slots_m, tracking, formation_slots_m)
         r = self.gains.risk_distance_m
-        self.avoidance = StreamAvoidance(avoidance or AvoidanceParams(d_risk_m=r, detect_range_m=r), angles_rad, backend)
+        self.avoidance = StreamAvoidance(
+            avoidance or AvoidanceParams(d_risk_m=r, detect_range_m=r), angles_rad, backend
+        )
         self.angles_rad = np.asarray(angles_rad, dtype=float)  # (B,)
-        self._travel_cone = np.abs(self.angles_rad) <= np.radians(self.gains.travel_cone_deg)  # (B,)
+        self._travel_cone = np.abs(self.angles_rad) <= np.radians(
+            self.gains.travel_cone_deg
+        )  # (B,)
         self.cylinders = None  # the last step's (Cylinders, avoid flags (W, F, 2)), for display
 
     def reset(self) -> None:
@@ -98,23 +141,41 @@ class StreamController:
         _, cyl, _ = self.avoidance.update(m.scan_m)
         avoid = self.avoidance.avoid  # (W, F, 2)
         self.cylinders = (cyl, avoid)
-        speed, goal_rel = speed_and_heading_error(desired, m.heading_rad)  # (W, F): goal direction in the robot frame
+        speed, goal_rel = speed_and_heading_error(
+            desired, m.heading_rad
+        )  # (W, F): goal direction in the robot frame
         side = np.argmin(np.where(avoid, cyl.shortest_m, np.inf), axis=-1)[..., None]  # (W, F, 1)
-        offset, pass_side = goal_frame_offset(cyl.centre_m, cyl.radius_m, goal_rel[..., None], ap.d_stop_m, ap.flow_speed,
-                                              g.k_stream)
-        offset = np.take_along_axis(np.clip(offset, -g.max_offset_rad, g.max_offset_rad), side, axis=-1)[..., 0]
+        offset, pass_side = goal_frame_offset(
+            cyl.centre_m, cyl.radius_m, goal_rel[..., None], ap.d_stop_m, ap.flow_speed, g.k_stream
+        )
+        offset = np.take_along_axis(
+            np.clip(offset, -g.max_offset_rad, g.max_offset_rad), side, axis=-1
+        )[..., 0]
         flow_heading = wrap_angle(goal_rel + offset)  # (W, F) robot frame
         centre = np.take_along_axis(cyl.centre_m, side[..., None], axis=-2)[..., 0, :]  # (W, F, 2)
-        tangent = wrap_angle(np.arctan2(centre[..., 1], centre[..., 0])
-                             + np.take_along_axis(pass_side, side, axis=-1)[..., 0] * np.pi / 2)
+        tangent = wrap_angle(
+            np.arctan2(centre[..., 1], centre[..., 0])
+            + np.take_along_axis(pass_side, side, axis=-1)[..., 0] * np.pi / 2
+        )
         flow_cap = self._speed_cap(m.scan_m, flow_heading)
-        blocked = flow_cap < g.min_avoid_speed_mps  # the flow's way is shut: go round along the surface
+        blocked = (
+            flow_cap < g.min_avoid_speed_mps
+        )  # the flow's way is shut: go round along the surface
         heading = np.where(blocked, tangent, flow_heading)
         cap = np.where(blocked, self._speed_cap(m.scan_m, tangent), flow_cap)
-        avoiding = steer_to_inputs(np.clip(np.minimum(speed, cap), np.minimum(g.min_avoid_speed_mps, cap), None),
-                                   heading, m, w, self.tracking.gains)
-        avoiding[..., 0] = np.where(m.speed_mps > cap, -w.a_max_mps2, avoiding[..., 0])  # over the cap: full brake
-        tracking = steer_to_inputs(speed, goal_rel, m, w, self.tracking.gains)  # = velocity_to_inputs(desired)
+        avoiding = steer_to_inputs(
+            np.clip(np.minimum(speed, cap), np.minimum(g.min_avoid_speed_mps, cap), None),
+            heading,
+            m,
+            w,
+            self.tracking.gains,
+        )
+        avoiding[..., 0] = np.where(
+            m.speed_mps > cap, -w.a_max_mps2, avoiding[..., 0]
+        )  # over the cap: full brake
+        tracking = steer_to_inputs(
+            speed, goal_rel, m, w, self.tracking.gains
+        )  # = velocity_to_inputs(desired)
         return np.where(avoid.any(axis=-1)[..., None], avoiding, tracking)
 
     def _speed_cap(self, scan_m: np.ndarray, heading_rel: np.ndarray) -> np.ndarray:
@@ -122,7 +183,9 @@ class StreamController:
         ``brake_cone`` of a heading (robot frame, (W, F)) or ``travel_cone`` of the way the robot
         moves now: sqrt(2 a_max (rho - stop_margin)). (W, F)"""
         g = self.gains
-        cone = np.abs(wrap_angle(self.angles_rad - heading_rel[..., None])) <= np.radians(g.brake_cone_deg)
+        cone = np.abs(wrap_angle(self.angles_rad - heading_rel[..., None])) <= np.radians(
+            g.brake_cone_deg
+        )
         cone |= self._travel_cone
         nearest = np.min(np.where(cone, scan_m, np.inf), axis=-1)
         return np.sqrt(2.0 * self.world.a_max_mps2 * np.maximum(nearest - g.stop_margin_m, 0.0))

@@ -9,6 +9,7 @@ bearings of the same stamp have arrived; a zero command goes out while any of th
 than ``data_timeout_s``. Spins rclpy's EventsExecutor unless ``executor`` is 'single'
 (docs/INTERFACES.md: measured latency).
 """
+
 from __future__ import annotations
 
 import math
@@ -25,10 +26,10 @@ from formation_control.methods import controller_factory
 from formation_control.node_params import ControllerNodeParams
 from formation_control.nodes.runner import RELIABLE, make_executor, run_node
 from formation_control.ros_conversions import (
+    ScanResampler,
+    cylinders_to_markers,
     markers_stamp_ns,
     markers_to_bearings,
-    cylinders_to_markers,
-    ScanResampler,
     odometry_to_state,
     stamp_from_ns,
     stamp_ns,
@@ -46,7 +47,9 @@ class _OneRobotWorld:
     """What the controller factories read from a world: this robot's slot (1, 2), every
     follower's slot by robot index (K, 2), and the beam angles."""
 
-    def __init__(self, slots_m: np.ndarray, formation_slots_m: np.ndarray, geom: BeamGeometry) -> None:
+    def __init__(
+        self, slots_m: np.ndarray, formation_slots_m: np.ndarray, geom: BeamGeometry
+    ) -> None:
         self.slots_m, self.formation_slots_m, self.geom = slots_m, formation_slots_m, geom
 
 
@@ -55,21 +58,45 @@ class FollowerControllerNode(Node):
         super().__init__("follower_controller")
         p = self.p = declare(self, ControllerNodeParams)
         self.world_params = WorldParams(
-            dt_s=p.dt_s, n_followers=1, formation_radius_m=p.formation_radius_m,
+            dt_s=p.dt_s,
+            n_followers=1,
+            formation_radius_m=p.formation_radius_m,
             slot_angles_deg=(p.slot_angles_deg[p.robot_index],),
-            v_max_mps=p.v_max_mps, omega_max_radps=p.omega_max_radps, a_max_mps2=p.a_max_mps2,
-            beta_max_radps2=p.beta_max_radps2, connection_zone_m=p.connection_zone_m, lidar_n_beams=p.lidar_n_beams,
-            lidar_angle_min_deg=p.lidar_angle_min_deg, lidar_angle_increment_deg=p.lidar_angle_increment_deg,
-            lidar_range_max_m=p.lidar_range_max_m)
-        self.geom = BeamGeometry(p.lidar_n_beams, math.radians(p.lidar_angle_min_deg),
-                                 math.radians(p.lidar_angle_increment_deg), 0.0, p.lidar_range_max_m)
+            v_max_mps=p.v_max_mps,
+            omega_max_radps=p.omega_max_radps,
+            a_max_mps2=p.a_max_mps2,
+            beta_max_radps2=p.beta_max_radps2,
+            connection_zone_m=p.connection_zone_m,
+            lidar_n_beams=p.lidar_n_beams,
+            lidar_angle_min_deg=p.lidar_angle_min_deg,
+            lidar_angle_increment_deg=p.lidar_angle_increment_deg,
+            lidar_range_max_m=p.lidar_range_max_m,
+        )
+        self.geom = BeamGeometry(
+            p.lidar_n_beams,
+            math.radians(p.lidar_angle_min_deg),
+            math.radians(p.lidar_angle_increment_deg),
+            0.0,
+            p.lidar_range_max_m,
+        )
         self.resample = ScanResampler(self.geom)
-        formation = formation_slots(WorldParams(n_followers=len(p.slot_angles_deg), slot_angles_deg=p.slot_angles_deg,
-                                                formation_radius_m=p.formation_radius_m))  # (K, 2) by robot index
+        formation = formation_slots(
+            WorldParams(
+                n_followers=len(p.slot_angles_deg),
+                slot_angles_deg=p.slot_angles_deg,
+                formation_radius_m=p.formation_radius_m,
+            )
+        )  # (K, 2) by robot index
         # the python avoidance backend by default: the node then never loads numba (memory); a ModelError exits
-        factory = controller_factory(p.controller, self.world_params, model_dir=p.model_dir or None,
-                                     backend=p.avoidance_backend)
-        self.controller = factory(_OneRobotWorld(formation[p.robot_index:p.robot_index + 1], formation, self.geom))
+        factory = controller_factory(
+            p.controller,
+            self.world_params,
+            model_dir=p.model_dir or None,
+            backend=p.avoidance_backend,
+        )
+        self.controller = factory(
+            _OneRobotWorld(formation[p.robot_index : p.robot_index + 1], formation, self.geom)
+        )
         self.controller.reset()
         self.latest: dict[str, tuple[int, object]] = {}
         self.last_ns = -1
@@ -81,16 +108,35 @@ class FollowerControllerNode(Node):
         self.pub_accel = self.create_publisher(AccelStamped, "cmd_accel", RELIABLE)
         self.pub_vel = self.create_publisher(Twist, "cmd_vel", RELIABLE)
         self.pub_cyl = self.create_publisher(MarkerArray, "cylinders", 10)
-        self.create_subscription(LaserScan, "scan", lambda m: self.on_input("scan", stamp_ns(m.header.stamp), m),
-                                 qos_profile_sensor_data)
-        self.create_subscription(Odometry, "odom", lambda m: self.on_input("odom", stamp_ns(m.header.stamp), m), RELIABLE)
-        self.create_subscription(MarkerArray, "relative_agents", lambda m: self.on_input("relative", markers_stamp_ns(m), m),
-                                 RELIABLE)
-        self.create_subscription(MarkerArray, "/navigator/bearings", lambda m: self.on_input("bearings", markers_stamp_ns(m), m),
-                                 RELIABLE)
+        self.create_subscription(
+            LaserScan,
+            "scan",
+            lambda m: self.on_input("scan", stamp_ns(m.header.stamp), m),
+            qos_profile_sensor_data,
+        )
+        self.create_subscription(
+            Odometry,
+            "odom",
+            lambda m: self.on_input("odom", stamp_ns(m.header.stamp), m),
+            RELIABLE,
+        )
+        self.create_subscription(
+            MarkerArray,
+            "relative_agents",
+            lambda m: self.on_input("relative", markers_stamp_ns(m), m),
+            RELIABLE,
+        )
+        self.create_subscription(
+            MarkerArray,
+            "/navigator/bearings",
+            lambda m: self.on_input("bearings", markers_stamp_ns(m), m),
+            RELIABLE,
+        )
         self.create_timer(0.1, self.watchdog)
         model = f" ({p.model_dir})" if p.model_dir else ""
-        self.get_logger().info(f"robot {p.robot_index}: {p.controller}{model}, slot {p.slot_angles_deg[p.robot_index]} deg")
+        self.get_logger().info(
+            f"robot {p.robot_index}: {p.controller}{model}, slot {p.slot_angles_deg[p.robot_index]} deg"
+        )
 
     def on_input(self, name: str, t_ns: int, msg) -> None:
         self.latest[name] = (t_ns, msg)
@@ -112,11 +158,18 @@ class FollowerControllerNode(Node):
         rng[ids[live]], brg[ids[live]], ok[ids[live]] = r[live], b[live], True
         bear = self.latest["bearings"][1]
         bids, _, bb = markers_to_bearings(bear)
-        heard = [k for k, mk in enumerate(bear.markers) if mk.id == i + 1 and mk.action == Marker.ADD]
+        heard = [
+            k for k, mk in enumerate(bear.markers) if mk.id == i + 1 and mk.action == Marker.ADD
+        ]
         return Measurements(
-            scan_m=ranges[None, None], speed_mps=np.array([[state[2]]]), heading_rad=np.array([[state[3]]]),
-            yaw_rate_radps=np.array([[state[4]]]), range_m=rng[None, None], bearing_rad=brg[None, None],
-            in_range=ok[None, None], broadcast_bearing_rad=np.array([[bb[heard[0]] if heard else 0.0]]),
+            scan_m=ranges[None, None],
+            speed_mps=np.array([[state[2]]]),
+            heading_rad=np.array([[state[3]]]),
+            yaw_rate_radps=np.array([[state[4]]]),
+            range_m=rng[None, None],
+            bearing_rad=brg[None, None],
+            in_range=ok[None, None],
+            broadcast_bearing_rad=np.array([[bb[heard[0]] if heard else 0.0]]),
             broadcast_valid=np.array([[bool(heard)]]),
         )
 
@@ -129,8 +182,15 @@ class FollowerControllerNode(Node):
         cylinders = getattr(self.controller, "cylinders", None)
         if cylinders is not None and self.pub_cyl.get_subscription_count() > 0:
             cyl, avoid = cylinders
-            self.pub_cyl.publish(cylinders_to_markers(cyl.centre_m[0, 0], cyl.radius_m[0, 0], avoid[0, 0], t_ns,
-                                                      f"robot_{self.p.robot_index}/base_link"))
+            self.pub_cyl.publish(
+                cylinders_to_markers(
+                    cyl.centre_m[0, 0],
+                    cyl.radius_m[0, 0],
+                    avoid[0, 0],
+                    t_ns,
+                    f"robot_{self.p.robot_index}/base_link",
+                )
+            )
 
     def publish(self, t_ns: int, a: float, beta: float, v: float, omega: float) -> None:
         cmd, vel = self.cmd_accel, self.cmd_vel
@@ -138,14 +198,20 @@ class FollowerControllerNode(Node):
         cmd.accel.linear.x, cmd.accel.angular.z = a, beta
         self.pub_accel.publish(cmd)
         vel.linear.x = float(np.clip(v + a * self.p.dt_s, 0.0, self.p.v_max_mps))
-        vel.angular.z = float(np.clip(omega + beta * self.p.dt_s, -self.p.omega_max_radps, self.p.omega_max_radps))
+        vel.angular.z = float(
+            np.clip(omega + beta * self.p.dt_s, -self.p.omega_max_radps, self.p.omega_max_radps)
+        )
         self.pub_vel.publish(vel)
 
     def watchdog(self) -> None:
         """Zero command while any input is older than the timeout (node clock: sim time if use_sim_time)."""
         now = self.get_clock().now().nanoseconds
         oldest = min((self.latest[k][0] for k in INPUTS if k in self.latest), default=None)
-        too_old = oldest is None or len(self.latest) < len(INPUTS) or now - oldest > self.p.data_timeout_s * 1e9
+        too_old = (
+            oldest is None
+            or len(self.latest) < len(INPUTS)
+            or now - oldest > self.p.data_timeout_s * 1e9
+        )
         if too_old and now > 0:
             if not self.stale:
                 self.get_logger().warning("inputs stale: publishing zero commands")
@@ -155,7 +221,12 @@ class FollowerControllerNode(Node):
 
 
 def main(args: list[str] | None = None) -> None:
-    run_node(FollowerControllerNode, "follower_controller", args, executor_of=lambda node: make_executor(node.p.executor))
+    run_node(
+        FollowerControllerNode,
+        "follower_controller",
+        args,
+        executor_of=lambda node: make_executor(node.p.executor),
+    )
 
 
 if __name__ == "__main__":

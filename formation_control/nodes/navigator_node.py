@@ -6,6 +6,7 @@ range on ``/navigator/bearings`` (MarkerArray, id = agent index = follower index
 
 Lockstep: on the antenna message of step k it broadcasts, then advances to k+1.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -30,7 +31,9 @@ class NavigatorNode(Node):
         self.p = declare(self, NavigatorNodeParams)
         if len(self.p.goals_xy_m) % 2:
             raise ValueError("goals_xy_m needs an even number of values (x, y pairs)")
-        self.plan = NavigatorPlan(self.world_params, world_generators(self.p.world_seed)["navigator"])
+        self.plan = NavigatorPlan(
+            self.world_params, world_generators(self.p.world_seed)["navigator"]
+        )
         self.fixed_goals = [np.array(g) for g in np.reshape(self.p.goals_xy_m, (-1, 2))]
         self.k = 0
         self.pub_odom = self.create_publisher(Odometry, "/navigator/odom", RELIABLE)
@@ -45,14 +48,21 @@ class NavigatorNode(Node):
     def step(self) -> np.ndarray:
         if not self.fixed_goals:
             return self.plan.step()
-        state = navigator_step(self.plan.state[None], self.fixed_goals[0][None], self.world_params)[0]
-        if goal_reached(state[None], self.fixed_goals[0][None], self.world_params)[0] and len(self.fixed_goals) > 1:
+        state = navigator_step(
+            self.plan.state[None], self.fixed_goals[0][None], self.world_params
+        )[0]
+        if (
+            goal_reached(state[None], self.fixed_goals[0][None], self.world_params)[0]
+            and len(self.fixed_goals) > 1
+        ):
             self.fixed_goals.pop(0)
         self.plan.state = state
         return state
 
     def on_antenna(self, msg: MarkerArray) -> None:
-        self.pub_bearings.publish(msg)  # the broadcast: theta_0j for j in range (DELETE = not heard)
+        self.pub_bearings.publish(
+            msg
+        )  # the broadcast: theta_0j for j in range (DELETE = not heard)
         dt = self.world_params.dt_s
         k = round((stamp_ns(msg.markers[0].header.stamp) if msg.markers else 0) * 1e-9 / dt)
         state = self.step()

@@ -1,6 +1,7 @@
 """A stand-in for the simulator around one follower_controller: feeds it scan, odom, relative
 measurements and the navigator broadcast, and collects its commands. Used by the node tests
 and ``bench/bench_nodes.py``; also handy to check a controller on a robot's bench."""
+
 from __future__ import annotations
 
 import math
@@ -15,7 +16,12 @@ from sensor_msgs.msg import LaserScan
 from visualization_msgs.msg import MarkerArray
 
 from formation_control.nodes.runner import RELIABLE, make_executor
-from formation_control.ros_conversions import bearings_to_markers, ranges_to_scan, stamp_ns, state_to_odometry
+from formation_control.ros_conversions import (
+    bearings_to_markers,
+    ranges_to_scan,
+    stamp_ns,
+    state_to_odometry,
+)
 from sim_world.beams import BeamGeometry
 from sim_world.params import WorldParams
 
@@ -40,16 +46,25 @@ class ControllerProbe:
             "bearings": n.create_publisher(MarkerArray, "/navigator/bearings", RELIABLE),
         }
         self.commands: list[tuple[float, AccelStamped]] = []  # (perf_counter at receipt, message)
-        self.sent_s: dict[int, float] = {}  # input stamp [ns] -> perf_counter when its scan was published
-        self.sub = n.create_subscription(AccelStamped, f"{ns}/cmd_accel",
-                                         lambda m: self.commands.append((time.perf_counter(), m)), RELIABLE)
+        self.sent_s: dict[
+            int, float
+        ] = {}  # input stamp [ns] -> perf_counter when its scan was published
+        self.sub = n.create_subscription(
+            AccelStamped,
+            f"{ns}/cmd_accel",
+            lambda m: self.commands.append((time.perf_counter(), m)),
+            RELIABLE,
+        )
         self.geom = BeamGeometry.from_params(WorldParams())  # the simulator's lidar
         self.frame = f"{ns.strip('/')}/base_link"
         self.scan_m = np.full(self.geom.n_beams, np.inf)
 
     def wait_matched(self, timeout_s: float = 30.0) -> None:
         t0 = time.monotonic()
-        while not (all(p.get_subscription_count() > 0 for p in self.pubs.values()) and self.sub.get_publisher_count() > 0):
+        while not (
+            all(p.get_subscription_count() > 0 for p in self.pubs.values())
+            and self.sub.get_publisher_count() > 0
+        ):
             if time.monotonic() - t0 > timeout_s:
                 raise TimeoutError("controller node not discovered")
             self.executor.spin_once(timeout_sec=0.05)
@@ -60,8 +75,12 @@ class ControllerProbe:
         t = t_ns * 1e-9
         msgs = {
             "odom": state_to_odometry(np.zeros(5), t, "odom", self.frame),
-            "relative": bearings_to_markers(np.array([0]), np.array([5.0]), np.array([0.0]), t, self.frame, "relative"),
-            "bearings": bearings_to_markers(np.array([1]), np.array([5.0]), np.array([math.pi]), t, "map", "bearings"),
+            "relative": bearings_to_markers(
+                np.array([0]), np.array([5.0]), np.array([0.0]), t, self.frame, "relative"
+            ),
+            "bearings": bearings_to_markers(
+                np.array([1]), np.array([5.0]), np.array([math.pi]), t, "map", "bearings"
+            ),
             "scan": ranges_to_scan(self.scan_m, self.geom, t, self.frame, 0.1),
         }
         for name in INPUT_ORDER:
@@ -70,7 +89,9 @@ class ControllerProbe:
                     self.sent_s[stamp_ns(msgs["scan"].header.stamp)] = time.perf_counter()
                 self.pubs[name].publish(msgs[name])
 
-    def run(self, seconds: float, rate_hz: float = 10.0, skip: str | None = None) -> list[AccelStamped]:
+    def run(
+        self, seconds: float, rate_hz: float = 10.0, skip: str | None = None
+    ) -> list[AccelStamped]:
         """Publish at ``rate_hz`` for ``seconds``; return the commands received meanwhile."""
         start = len(self.commands)
         t_end = time.monotonic() + seconds

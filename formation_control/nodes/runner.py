@@ -1,4 +1,5 @@
 """What every node's ``main()`` shares: QoS of the trial topics and the Jazzy-demo shutdown."""
+
 from __future__ import annotations
 
 import gc
@@ -12,7 +13,9 @@ from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
 RELIABLE = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE)
-LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+LATCHED = QoSProfile(
+    depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL
+)
 
 
 def make_executor(kind: str) -> Executor:
@@ -32,9 +35,13 @@ def spin(node: Node, executor: Executor | None) -> None:
         executor.spin_once(timeout_sec=0.1)
 
 
-def run_node(make_node: Callable[[], Node], name: str, args: list[str] | None = None,
-             before_destroy: Callable[[Node], None] | None = None,
-             executor_of: Callable[[Node], Executor] | None = None) -> None:
+def run_node(
+    make_node: Callable[[], Node],
+    name: str,
+    args: list[str] | None = None,
+    before_destroy: Callable[[Node], None] | None = None,
+    executor_of: Callable[[Node], Executor] | None = None,
+) -> None:
     """Spin a node until shutdown (on ``executor_of(node)`` if given); exit 2 with a one-line
     reason on a bad parameter while starting (rclpy's range and type checks, or our ValueError,
     ModelError included), or with the code of a SystemExit the node raised. An error while

@@ -8,6 +8,7 @@ and ``/clock``. Reads ``robot_<i>/cmd_accel`` (or ``cmd_vel``) and
 ``/navigator/odom``. Lockstep: step k+1 starts when every command stamped t_k and the
 navigator's state for t_{k+1} arrived, or the deadline passed (counted as a miss).
 """
+
 from __future__ import annotations
 
 import time
@@ -24,7 +25,6 @@ from visualization_msgs.msg import Marker, MarkerArray
 
 from formation_control.node_params import SimNodeParams
 from formation_control.nodes.runner import LATCHED, RELIABLE, run_node
-from sim_world.metrics import CONTACT_OBSTACLE, CONTACT_PAIR
 from formation_control.ros_conversions import (
     bearings_to_markers,
     odometry_to_state,
@@ -34,6 +34,7 @@ from formation_control.ros_conversions import (
     state_to_odometry,
 )
 from formation_control.ros_params import declare
+from sim_world.metrics import CONTACT_OBSTACLE, CONTACT_PAIR
 from sim_world.params import WorldParams
 from sim_world.world import World
 
@@ -59,21 +60,38 @@ class SimWorldNode(Node):
         self._got = np.zeros(F, dtype=bool)
         self._nav_next: np.ndarray | None = None
         self.pub_clock = self.create_publisher(Clock, "/clock", 10)
-        self.pub_scan = [self.create_publisher(LaserScan, f"robot_{i}/scan", qos_profile_sensor_data) for i in range(F)]
-        self.pub_odom = [self.create_publisher(Odometry, f"robot_{i}/odom", RELIABLE) for i in range(F)]
-        self.pub_rel = [self.create_publisher(MarkerArray, f"robot_{i}/relative_agents", RELIABLE) for i in range(F)]
+        self.pub_scan = [
+            self.create_publisher(LaserScan, f"robot_{i}/scan", qos_profile_sensor_data)
+            for i in range(F)
+        ]
+        self.pub_odom = [
+            self.create_publisher(Odometry, f"robot_{i}/odom", RELIABLE) for i in range(F)
+        ]
+        self.pub_rel = [
+            self.create_publisher(MarkerArray, f"robot_{i}/relative_agents", RELIABLE)
+            for i in range(F)
+        ]
         self.pub_antenna = self.create_publisher(MarkerArray, "/navigator/antenna", RELIABLE)
         self.pub_world = self.create_publisher(MarkerArray, "/world/markers", RELIABLE)
         self.pub_contacts = self.create_publisher(UInt8MultiArray, "/world/contacts", RELIABLE)
         for i in range(F):
             if self.p.command_interface == "accel":
-                self.create_subscription(AccelStamped, f"robot_{i}/cmd_accel", lambda m, i=i: self.on_accel(i, m), RELIABLE)
+                self.create_subscription(
+                    AccelStamped,
+                    f"robot_{i}/cmd_accel",
+                    lambda m, i=i: self.on_accel(i, m),
+                    RELIABLE,
+                )
             else:
-                self.create_subscription(Twist, f"robot_{i}/cmd_vel", lambda m, i=i: self.on_vel(i, m), RELIABLE)
+                self.create_subscription(
+                    Twist, f"robot_{i}/cmd_vel", lambda m, i=i: self.on_vel(i, m), RELIABLE
+                )
         self.create_subscription(Odometry, "/navigator/odom", self.on_navigator, RELIABLE)
         self._recorder_ready = False
         if self.p.wait_for_recorder:
-            self.create_subscription(Bool, "/trial_recorder/ready", self.on_recorder_ready, LATCHED)
+            self.create_subscription(
+                Bool, "/trial_recorder/ready", self.on_recorder_ready, LATCHED
+            )
         self._started = False
         self._t_publish = time.monotonic()
         period = 0.05 if self.p.mode == "lockstep" else self.world_params.dt_s
@@ -110,10 +128,19 @@ class SimWorldNode(Node):
     def ready_to_start(self) -> bool:
         F = self.world.n_followers
         cmd = "cmd_accel" if self.p.command_interface == "accel" else "cmd_vel"
-        ok = all(self.count_publishers(f"{self.get_namespace().rstrip('/')}/robot_{i}/{cmd}") >= 1 for i in range(F))
-        ok &= all(pub.get_subscription_count() >= self.p.min_scan_subscribers for pub in self.pub_scan)
+        ok = all(
+            self.count_publishers(f"{self.get_namespace().rstrip('/')}/robot_{i}/{cmd}") >= 1
+            for i in range(F)
+        )
+        ok &= all(
+            pub.get_subscription_count() >= self.p.min_scan_subscribers for pub in self.pub_scan
+        )
         ok &= self._recorder_ready or not self.p.wait_for_recorder
-        return ok and self.count_publishers("/navigator/odom") >= 1 and self.pub_antenna.get_subscription_count() >= 1
+        return (
+            ok
+            and self.count_publishers("/navigator/odom") >= 1
+            and self.pub_antenna.get_subscription_count() >= 1
+        )
 
     def on_timer(self) -> None:
         if not self._started:
@@ -129,25 +156,37 @@ class SimWorldNode(Node):
             self.advance()
         elif time.monotonic() - self._t_publish > self.p.lockstep_deadline_s:
             self.missed_deadlines += 1
-            self.get_logger().warning(f"step {self.k}: deadline passed ({int(self._got.sum())} commands)")
+            self.get_logger().warning(
+                f"step {self.k}: deadline passed ({int(self._got.sum())} commands)"
+            )
             self.advance()
 
     def try_step(self) -> None:
-        if self.p.mode == "lockstep" and self._started and self._got.all() and self._nav_next is not None:
+        if (
+            self.p.mode == "lockstep"
+            and self._started
+            and self._got.all()
+            and self._nav_next is not None
+        ):
             self.advance()
 
     def advance(self) -> None:
         nav = None if self._nav_next is None else self._nav_next[None]
-        contact = self.world.step(np.where(self._got[None, :, None], self._accel, 0.0), nav_state=nav)
+        self.world.step(np.where(self._got[None, :, None], self._accel, 0.0), nav_state=nav)
         self.k += 1
         self._got[:] = False
         self._nav_next = None
-        kinds = self.world.obstacle_contact[0] * CONTACT_OBSTACLE + self.world.pair_contact[0] * CONTACT_PAIR
+        kinds = (
+            self.world.obstacle_contact[0] * CONTACT_OBSTACLE
+            + self.world.pair_contact[0] * CONTACT_PAIR
+        )
         self.pub_contacts.publish(UInt8MultiArray(data=kinds.astype(np.uint8).tolist()))
         if self.k % 100 == 0:
             self.get_logger().info(f"step {self.k} done")
         if self.p.steps and self.k >= self.p.steps:
-            self.get_logger().info(f"done: {self.k} steps, {self.missed_deadlines} missed deadlines")
+            self.get_logger().info(
+                f"done: {self.k} steps, {self.missed_deadlines} missed deadlines"
+            )
             raise SystemExit(0)
         self.publish_step()
 
@@ -158,17 +197,30 @@ class SimWorldNode(Node):
         F = w.n_followers
         ids = np.arange(F + 1)
         for i in range(F):
-            self.pub_odom[i].publish(state_to_odometry(w.state[0, i], t, "world", f"robot_{i}/base_link"))
+            self.pub_odom[i].publish(
+                state_to_odometry(w.state[0, i], t, "world", f"robot_{i}/base_link")
+            )
             others = ids != i + 1
-            rel = bearings_to_markers(ids[others], m.range_m[0, i, others], m.bearing_rad[0, i, others], t,
-                                      f"robot_{i}/base_link", "relative")
+            rel = bearings_to_markers(
+                ids[others],
+                m.range_m[0, i, others],
+                m.bearing_rad[0, i, others],
+                t,
+                f"robot_{i}/base_link",
+                "relative",
+            )
             self.pub_rel[i].publish(mark_out_of_range(rel, m.in_range[0, i, others]))
-        ant = bearings_to_markers(ids[1:], np.ones(F), m.broadcast_bearing_rad[0], t, "world", "antenna")
+        ant = bearings_to_markers(
+            ids[1:], np.ones(F), m.broadcast_bearing_rad[0], t, "world", "antenna"
+        )
         self.pub_antenna.publish(mark_out_of_range(ant, m.broadcast_valid[0]))
         self.pub_world.publish(self.world_markers(t))
         for i in range(F):
-            self.pub_scan[i].publish(ranges_to_scan(m.scan_m[0, i], w.geom, t, f"robot_{i}/base_link",
-                                                    self.world_params.dt_s))
+            self.pub_scan[i].publish(
+                ranges_to_scan(
+                    m.scan_m[0, i], w.geom, t, f"robot_{i}/base_link", self.world_params.dt_s
+                )
+            )
         self._t_publish = time.monotonic()
 
     def world_markers(self, t: float) -> MarkerArray:

@@ -6,6 +6,7 @@ stored beside the bag (``counts.json``) so a test can check nothing was lost. On
 subscription has matched a publisher it says so on ``/trial_recorder/ready`` (std_msgs/Bool,
 transient local), so that a lockstep simulator can wait and the bag misses no step.
 """
+
 from __future__ import annotations
 
 import json
@@ -13,7 +14,8 @@ from pathlib import Path
 
 from geometry_msgs.msg import AccelStamped, Twist
 from nav_msgs.msg import Odometry
-from rclpy.clock import Clock as RosClock, ClockType
+from rclpy.clock import Clock as RosClock
+from rclpy.clock import ClockType
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
 from rclpy.serialization import serialize_message
@@ -32,13 +34,21 @@ RELIABLE = QoSProfile(depth=200, reliability=ReliabilityPolicy.RELIABLE)
 
 
 def trial_topics(n_followers: int) -> list[tuple[str, type, QoSProfile]]:
-    topics = [("/clock", Clock, RELIABLE), ("/navigator/odom", Odometry, RELIABLE),
-              ("/navigator/bearings", MarkerArray, RELIABLE), ("/world/contacts", UInt8MultiArray, RELIABLE),
-              ("/world/markers", MarkerArray, RELIABLE)]
+    topics = [
+        ("/clock", Clock, RELIABLE),
+        ("/navigator/odom", Odometry, RELIABLE),
+        ("/navigator/bearings", MarkerArray, RELIABLE),
+        ("/world/contacts", UInt8MultiArray, RELIABLE),
+        ("/world/markers", MarkerArray, RELIABLE),
+    ]
     for i in range(n_followers):
-        topics += [(f"/robot_{i}/scan", LaserScan, qos_profile_sensor_data), (f"/robot_{i}/odom", Odometry, RELIABLE),
-                   (f"/robot_{i}/cmd_accel", AccelStamped, RELIABLE), (f"/robot_{i}/cmd_vel", Twist, RELIABLE),
-                   (f"/robot_{i}/relative_agents", MarkerArray, RELIABLE)]
+        topics += [
+            (f"/robot_{i}/scan", LaserScan, qos_profile_sensor_data),
+            (f"/robot_{i}/odom", Odometry, RELIABLE),
+            (f"/robot_{i}/cmd_accel", AccelStamped, RELIABLE),
+            (f"/robot_{i}/cmd_vel", Twist, RELIABLE),
+            (f"/robot_{i}/relative_agents", MarkerArray, RELIABLE),
+        ]
     return topics
 
 
@@ -63,10 +73,14 @@ class TrialRecorder(Node):
         self.subs = []
         for topic, cls, qos in trial_topics(self.p.n_followers):
             conn = self.writer.add_connection(topic, ros_type_name(cls), typestore=typestore)
-            self.subs.append(self.create_subscription(cls, topic, lambda msg, c=conn: self.on_msg(c, msg), qos))
+            self.subs.append(
+                self.create_subscription(cls, topic, lambda msg, c=conn: self.on_msg(c, msg), qos)
+            )
         self.pub_ready = self.create_publisher(Bool, "/trial_recorder/ready", LATCHED)
         # wall clock: with use_sim_time, sim time stands still until the simulator starts
-        self.ready_timer = self.create_timer(0.05, self.check_ready, clock=RosClock(clock_type=ClockType.STEADY_TIME))
+        self.ready_timer = self.create_timer(
+            0.05, self.check_ready, clock=RosClock(clock_type=ClockType.STEADY_TIME)
+        )
         self.get_logger().info(f"recording to {path}")
 
     def check_ready(self) -> None:
@@ -87,8 +101,12 @@ class TrialRecorder(Node):
             return
         self.closed = True
         self.writer.close()
-        (self.path / "counts.json").write_text(json.dumps({"received": self.received, "written": self.written}))
-        self.get_logger().info(f"closed {self.path}: {self.written} of {self.received} messages written")
+        (self.path / "counts.json").write_text(
+            json.dumps({"received": self.received, "written": self.written})
+        )
+        self.get_logger().info(
+            f"closed {self.path}: {self.written} of {self.received} messages written"
+        )
 
 
 def main(args: list[str] | None = None) -> None:

@@ -1,4 +1,5 @@
 """A trained policy as a controller: observer -> ONNX actor -> inputs [a, beta]."""
+
 from __future__ import annotations
 
 import numpy as np

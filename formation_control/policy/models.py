@@ -1,5 +1,6 @@
 """Where the shipped policies live: ``models/<cost>/`` in the source tree, or
 ``share/formation_control/models/<cost>/`` in an installed (pip or colcon) prefix."""
+
 from __future__ import annotations
 
 import sys
@@ -13,7 +14,10 @@ POLICY_METHODS = tuple(POLICY_PREFIX + c for c in COSTS)
 
 
 def model_dirs() -> list[Path]:
-    return [Path(__file__).resolve().parents[2] / "models", Path(sys.prefix) / "share" / "formation_control" / "models"]
+    return [
+        Path(__file__).resolve().parents[2] / "models",
+        Path(sys.prefix) / "share" / "formation_control" / "models",
+    ]
 
 
 def shipped_model_dir(method: str) -> Path:
@@ -24,4 +28,6 @@ def shipped_model_dir(method: str) -> Path:
     for root in model_dirs():
         if (root / cost / CONFIG_FILE).is_file():
             return root / cost
-    raise ModelError(f"no shipped model for '{method}' in {' or '.join(str(r) for r in model_dirs())}")
+    raise ModelError(
+        f"no shipped model for '{method}' in {' or '.join(str(r) for r in model_dirs())}"
+    )

@@ -6,6 +6,7 @@ avoidance (avoid flags, cylinders, c_desired), the dead-reckoned tracking error 
 navigator velocity estimate (both from ``TrackingController``), and for a residual policy the
 base controller (``stream-controller``) whose action ends the observation.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -34,22 +35,37 @@ class Observation:
     c: np.ndarray  # (W, F, 2) stream value per side
     c_desired: np.ndarray  # (W, F, 2)
     avoid: np.ndarray  # (W, F, 2) bool
-    base_n: np.ndarray | None = None  # (W, F, 2) the base controller's normalised action, residual policies only
+    base_n: np.ndarray | None = (
+        None  # (W, F, 2) the base controller's normalised action, residual policies only
+    )
 
 
 class Observer:
-    def __init__(self, world: WorldParams, slots_m: np.ndarray, angles_rad: np.ndarray,
-                 avoidance: AvoidanceParams | None = None, tracking: TrackingParams | None = None,
-                 n_neighbours: int = N_NEIGHBOURS, backend: str = "numba",
-                 formation_slots_m: np.ndarray | None = None, base: bool = False) -> None:
+    def __init__(
+        self,
+        world: WorldParams,
+        slots_m: np.ndarray,
+        angles_rad: np.ndarray,
+        avoidance: AvoidanceParams | None = None,
+        tracking: TrackingParams | None = None,
+        n_neighbours: int = N_NEIGHBOURS,
+        backend: str = "numba",
+        formation_slots_m: np.ndarray | None = None,
+        base: bool = False,
+    ) -> None:
         """``base``: also run ``stream-controller`` and append its normalised action (residual policies)."""
         self.world = world
         self.avoidance_params = avoidance or AvoidanceParams()
         self.tracking = TrackingController(world, slots_m, tracking, formation_slots_m)
         self.avoidance = StreamAvoidance(self.avoidance_params, angles_rad, backend)
         self.n_neighbours = n_neighbours
-        self.base = (StreamController(world, slots_m, angles_rad, backend=backend, formation_slots_m=formation_slots_m)
-                     if base else None)
+        self.base = (
+            StreamController(
+                world, slots_m, angles_rad, backend=backend, formation_slots_m=formation_slots_m
+            )
+            if base
+            else None
+        )
         self._limits = np.array([world.a_max_mps2, world.beta_max_radps2])
 
     def reset(self) -> None:
@@ -62,10 +78,21 @@ class Observer:
         e = self.tracking.estimate_error(m)
         _, cyl, c = self.avoidance.update(m.scan_m)
         av = self.avoidance
-        nb = nearest_neighbours(m.range_m, m.bearing_rad, m.in_range, self.n_neighbours, self.world.connection_zone_m)
-        obs = build_observation(e, self.tracking.nav_velocity.estimate_mps, m.heading_rad, m.speed_mps,
-                                m.yaw_rate_radps, nb, cyl, av.avoid, c - av.c_desired,
-                                self.avoidance_params.detect_range_m)
+        nb = nearest_neighbours(
+            m.range_m, m.bearing_rad, m.in_range, self.n_neighbours, self.world.connection_zone_m
+        )
+        obs = build_observation(
+            e,
+            self.tracking.nav_velocity.estimate_mps,
+            m.heading_rad,
+            m.speed_mps,
+            m.yaw_rate_radps,
+            nb,
+            cyl,
+            av.avoid,
+            c - av.c_desired,
+            self.avoidance_params.detect_range_m,
+        )
         if self.base is None:
             return Observation(obs, e, cyl, c, av.c_desired, av.avoid)
         base_n = np.clip(self.base.act(m) / self._limits, -1.0, 1.0)

@@ -4,6 +4,7 @@ A model directory holds ``actor.onnx`` and ``policy.json`` (written by the train
 the observation layout version and width the actor was trained on, and the action mapping
 (the ONNX graph already outputs [a m/s^2, beta rad/s^2] within the limits named there).
 """
+
 from __future__ import annotations
 
 import json
@@ -40,13 +41,17 @@ def check_compatible(config: dict, a_max_mps2: float, beta_max_radps2: float) ->
     """Raise ModelError unless the model's observation layout and action limits match ours."""
     obs = config["observation"]
     if obs["layout_version"] != OBS_LAYOUT_VERSION:
-        raise ModelError(f"model observation layout v{obs['layout_version']}, this code builds v{OBS_LAYOUT_VERSION}")
+        raise ModelError(
+            f"model observation layout v{obs['layout_version']}, this code builds v{OBS_LAYOUT_VERSION}"
+        )
     base = obs.get("base")
     if base not in (None, BASE_CONTROLLER):
         raise ModelError(f"model's base controller '{base}' is not '{BASE_CONTROLLER}'")
     width = obs_width(obs["n_neighbours"], base is not None)
     if obs["width"] != width:
-        raise ModelError(f"model observation width {obs['width']} != {width} of layout v{OBS_LAYOUT_VERSION}")
+        raise ModelError(
+            f"model observation width {obs['width']} != {width} of layout v{OBS_LAYOUT_VERSION}"
+        )
     act = config["action"]
     for name, ours in (("a_max_mps2", a_max_mps2), ("beta_max_radps2", beta_max_radps2)):
         if not math.isclose(act[name], ours, rel_tol=1e-6):
@@ -67,18 +72,22 @@ class OnnxPolicy:
         opts = ort.SessionOptions()
         opts.intra_op_num_threads = opts.inter_op_num_threads = 1
         try:
-            self.session = ort.InferenceSession(str(path), opts, providers=["CPUExecutionProvider"])
+            self.session = ort.InferenceSession(
+                str(path), opts, providers=["CPUExecutionProvider"]
+            )
         except Exception as exc:  # onnxruntime raises its own untyped errors for a corrupt file
             raise ModelError(f"cannot load {path}: {str(exc).splitlines()[0]}") from None
-        inp, = self.session.get_inputs()
+        (inp,) = self.session.get_inputs()
         width = self.config["observation"]["width"]
         if inp.shape[-1] != width:
             raise ModelError(f"{path} takes {inp.shape[-1]} inputs, its config says {width}")
         self.input_name = inp.name
         self.width = width
-        self.base: str | None = self.config["observation"].get("base")  # a residual policy's base controller
+        self.base: str | None = self.config["observation"].get(
+            "base"
+        )  # a residual policy's base controller
 
     def __call__(self, obs: np.ndarray) -> np.ndarray:
         flat = np.ascontiguousarray(obs.reshape(-1, self.width), dtype=np.float32)
-        out, = self.session.run(None, {self.input_name: flat})
+        (out,) = self.session.run(None, {self.input_name: flat})
         return out.reshape(*obs.shape[:-1], 2).astype(np.float64)

@@ -3,6 +3,7 @@
 From the paper (Table 1, paper-notes §5): FC (64, 128, 128), actor lr 1e-4, critic lr 1e-3,
 batch 1024, 250-step episodes. Everything else the paper leaves open is decided here.
 """
+
 from __future__ import annotations
 
 from dataclasses import asdict, dataclass, field, replace
@@ -14,13 +15,25 @@ from sim_world.params import spec
 
 @dataclass(frozen=True)
 class DDPGConfig:
-    seed: int = spec(0, "Seed of the worlds, the networks, the noise and the sampling", 0, 2**31 - 1)
+    seed: int = spec(
+        0, "Seed of the worlds, the networks, the noise and the sampling", 0, 2**31 - 1
+    )
     env: EnvParams = field(default_factory=EnvParams)
-    total_env_steps: int = spec(40_000, "Vector steps (each = n_worlds x n_followers transitions)", 1, 10**9)
+    total_env_steps: int = spec(
+        40_000, "Vector steps (each = n_worlds x n_followers transitions)", 1, 10**9
+    )
     hidden: tuple = spec((64, 128, 128), "Hidden layers of actor and critic (paper)")
-    head: str = spec("tanh", "Actor head: tanh (default; see docs/TRAINING.md for the measured comparison) or softmax (the paper)")
-    residual_scale: float = spec(0.5, "Residual policy: action = clip(stream-controller's + scale * tanh(z)), normalised; "
-                                 "0 = the actor alone (the paper)", 0.0, 2.0)
+    head: str = spec(
+        "tanh",
+        "Actor head: tanh (default; see docs/TRAINING.md for the measured comparison) or softmax (the paper)",
+    )
+    residual_scale: float = spec(
+        0.5,
+        "Residual policy: action = clip(stream-controller's + scale * tanh(z)), normalised; "
+        "0 = the actor alone (the paper)",
+        0.0,
+        2.0,
+    )
     actor_lr: float = spec(1e-4, "Actor learning rate, Adam (paper)", 0.0, 1.0)
     critic_lr: float = spec(1e-3, "Critic learning rate, Adam (paper)", 0.0, 1.0)
     batch_size: int = spec(1024, "Minibatch of follower transitions (paper)", 1, 10**6)
@@ -28,26 +41,45 @@ class DDPGConfig:
     tau: float = spec(0.005, "Polyak factor of the target networks", 0.0, 1.0)
     buffer_size: int = spec(1_000_000, "Replay capacity in follower transitions", 1, 10**8)
     learning_starts: int = spec(1_000, "Vector steps of random actions before learning", 0, 10**9)
-    actor_starts: int = spec(3_500, "Vector steps before the actor is first updated (the critic learns alone before)",
-                             0, 10**9)
-    residual_penalty: float = spec(0.3, "Actor loss + this x mean squared residual tanh(z): stay near the base "
-                                   "controller unless the critic clearly prefers otherwise", 0.0, 1e6)
+    actor_starts: int = spec(
+        3_500,
+        "Vector steps before the actor is first updated (the critic learns alone before)",
+        0,
+        10**9,
+    )
+    residual_penalty: float = spec(
+        0.3,
+        "Actor loss + this x mean squared residual tanh(z): stay near the base "
+        "controller unless the critic clearly prefers otherwise",
+        0.0,
+        1e6,
+    )
     updates_per_step: int = spec(1, "Gradient updates per vector step", 1, 1000)
-    exploration_std: float = spec(0.1, "Std of the Gaussian noise on the normalised action (paper recipe: 0.2)", 0.0, 10.0)
+    exploration_std: float = spec(
+        0.1, "Std of the Gaussian noise on the normalised action (paper recipe: 0.2)", 0.0, 10.0
+    )
     grad_clip: float = spec(10.0, "Max gradient norm of either network", 0.0, 1e6)
     threads: int = spec(1, "torch and numba threads", 1, 256)
-    val_every_episodes: int = spec(10, "Validate the actor (no noise) every this many episodes", 1, 10**6)
-    val_worlds: int = spec(16, "Validation worlds per profile (seeds 900000 + w, the same every time)", 1, 4096)
-    val_profiles: tuple = spec(("noiseless/dense", "low/paper", "paper/paper"),
-                               "Validation profiles 'noise/density' (formation_control/profiles.py); the score is their mean")
+    val_every_episodes: int = spec(
+        10, "Validate the actor (no noise) every this many episodes", 1, 10**6
+    )
+    val_worlds: int = spec(
+        16, "Validation worlds per profile (seeds 900000 + w, the same every time)", 1, 4096
+    )
+    val_profiles: tuple = spec(
+        ("noiseless/dense", "low/paper", "paper/paper"),
+        "Validation profiles 'noise/density' (formation_control/profiles.py); the score is their mean",
+    )
     val_steps: int = spec(1000, "Steps of each validation episode", 1, 100000)
     log_every_episodes: int = spec(1, "CSV row every this many episodes", 1, 10**6)
     checkpoint_every_episodes: int = spec(20, "Checkpoint every this many episodes", 1, 10**6)
 
     def __post_init__(self) -> None:
         if (self.residual_scale > 0.0) != self.env.base:
-            raise ValueError("a residual actor (residual_scale > 0) and the base block in the observation (env.base) "
-                             "go together")
+            raise ValueError(
+                "a residual actor (residual_scale > 0) and the base block in the observation (env.base) "
+                "go together"
+            )
         for cell in self.val_profiles:
             parse_cell(cell)
 
@@ -67,6 +99,13 @@ def recipe(name: str, cfg: DDPGConfig | None = None) -> DDPGConfig:
         return cfg
     if name == "paper":
         env = replace(cfg.env, contact_cost=0.0, randomise=False, base=False)
-        return replace(cfg, env=env, residual_scale=0.0, residual_penalty=0.0, actor_starts=0, exploration_std=0.2,
-                       val_profiles=("paper/paper",))
+        return replace(
+            cfg,
+            env=env,
+            residual_scale=0.0,
+            residual_penalty=0.0,
+            actor_starts=0,
+            exploration_std=0.2,
+            val_profiles=("paper/paper",),
+        )
     raise ValueError(f"recipe must be one of {', '.join(RECIPES)}, got '{name}'")

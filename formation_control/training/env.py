@@ -16,13 +16,20 @@ of a run with seed s uses world seeds 10^6 (s + 1) + j W + w: never the evaluati
 A validation env (``validation=True``) replays the same worlds ``VALIDATION_SEED0 + w`` in every
 episode, from the slots (no start jitter), so that successive validations compare.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
 
 import numpy as np
 
-from formation_control.avoidance.costs import COSTS, apf_cost, exponential_cost, stream_cost, tracking_cost
+from formation_control.avoidance.costs import (
+    COSTS,
+    apf_cost,
+    exponential_cost,
+    stream_cost,
+    tracking_cost,
+)
 from formation_control.avoidance.observation import E_OBS_MAX_M, obs_width
 from formation_control.policy.observer import N_NEIGHBOURS, Observation, Observer
 from formation_control.profiles import DENSITIES, NOISE_PROFILES, with_profile
@@ -36,30 +43,63 @@ class EnvParams:
     cost: str = spec("stream", "Avoidance cost: stream, apf-risk, apf-stop or exponential")
     n_worlds: int = spec(16, "Worlds stepped together", 1, 4096)
     episode_steps: int = spec(250, "Steps before truncation (paper: 250)", 1, 100000)
-    reward_scale: float = spec(0.1, "Reward = -scale * (tracking cost + avoidance cost)", 1e-6, 1e6)
-    tracking_weight: float = spec(1.0, "Q_e = weight * I in the tracking cost e^T Q_e e (eq. 7; the paper leaves Q_e open)",
-                                  1e-6, 1e6)
-    start_jitter_m: float = spec(E_OBS_MAX_M, "Followers start up to this far from their slots (uniform disc; by "
-                                 "default the observation's |e| clip) [m]", 0.0, 10.0)
-    start_heading_jitter_deg: float = spec(90.0, "Followers start headed up to this far off the navigator's heading "
-                                           "(uniform) [deg]", 0.0, 180.0)
+    reward_scale: float = spec(
+        0.1, "Reward = -scale * (tracking cost + avoidance cost)", 1e-6, 1e6
+    )
+    tracking_weight: float = spec(
+        1.0,
+        "Q_e = weight * I in the tracking cost e^T Q_e e (eq. 7; the paper leaves Q_e open)",
+        1e-6,
+        1e6,
+    )
+    start_jitter_m: float = spec(
+        E_OBS_MAX_M,
+        "Followers start up to this far from their slots (uniform disc; by "
+        "default the observation's |e| clip) [m]",
+        0.0,
+        10.0,
+    )
+    start_heading_jitter_deg: float = spec(
+        90.0,
+        "Followers start headed up to this far off the navigator's heading (uniform) [deg]",
+        0.0,
+        180.0,
+    )
     apf_gain: float = spec(1.0, "Gain of the APF cost", 0.0, 1e6)
     exp_gain: float = spec(1.0, "Gain of the exponential cost", 0.0, 1e6)
     exp_scale_m: float = spec(0.2, "Length scale of the exponential cost [m]", 1e-6, 100.0)
-    contact_cost: float = spec(300.0, "Cost of each follower-step in contact, added to the paper's (0 = the paper's reward)",
-                               0.0, 1e6)
-    randomise: bool = spec(True, "Draw each training episode's noise profile and obstacle density (False = the world "
-                           "as given, the paper's)")
-    noise_weights: tuple = spec([0.35, 0.45, 0.2], "Probabilities of the noise profiles noiseless, low, paper in "
-                                "randomised training (the paper's noise, whose errors are 4x larger, would dominate "
-                                "the reward otherwise)")
-    base: bool = spec(True, "Observe the base controller's action (stream-controller), for a residual policy")
+    contact_cost: float = spec(
+        300.0,
+        "Cost of each follower-step in contact, added to the paper's (0 = the paper's reward)",
+        0.0,
+        1e6,
+    )
+    randomise: bool = spec(
+        True,
+        "Draw each training episode's noise profile and obstacle density (False = the world "
+        "as given, the paper's)",
+    )
+    noise_weights: tuple = spec(
+        [0.35, 0.45, 0.2],
+        "Probabilities of the noise profiles noiseless, low, paper in "
+        "randomised training (the paper's noise, whose errors are 4x larger, would dominate "
+        "the reward otherwise)",
+    )
+    base: bool = spec(
+        True, "Observe the base controller's action (stream-controller), for a residual policy"
+    )
 
     def __post_init__(self) -> None:
         if self.cost not in COSTS:
             raise ValueError(f"cost must be one of {', '.join(COSTS)}, got '{self.cost}'")
-        if len(self.noise_weights) != len(NOISE_PROFILES) or min(self.noise_weights) < 0 or sum(self.noise_weights) <= 0:
-            raise ValueError(f"noise_weights needs {len(NOISE_PROFILES)} non-negative weights, not all 0")
+        if (
+            len(self.noise_weights) != len(NOISE_PROFILES)
+            or min(self.noise_weights) < 0
+            or sum(self.noise_weights) <= 0
+        ):
+            raise ValueError(
+                f"noise_weights needs {len(NOISE_PROFILES)} non-negative weights, not all 0"
+            )
 
 
 VALIDATION_SEED0 = 900_000
@@ -70,7 +110,9 @@ def train_world_seeds(seed: int, episode: int, n_worlds: int) -> list[int]:
     return list(range(base, base + n_worlds))
 
 
-def avoidance_cost(env: EnvParams, world: WorldParams, ob: Observation, scan_m: np.ndarray, observer: Observer) -> np.ndarray:
+def avoidance_cost(
+    env: EnvParams, world: WorldParams, ob: Observation, scan_m: np.ndarray, observer: Observer
+) -> np.ndarray:
     """The chosen avoidance cost per follower (W, F)."""
     av = observer.avoidance_params
     if env.cost == "stream":
@@ -85,7 +127,9 @@ def avoidance_cost(env: EnvParams, world: WorldParams, ob: Observation, scan_m: 
 class FormationVecEnv:
     """reset() -> obs (W, F, D); step(action (W, F, 2)) -> obs, reward, terminated, truncated, info."""
 
-    def __init__(self, world: WorldParams, env: EnvParams, seed: int, validation: bool = False) -> None:
+    def __init__(
+        self, world: WorldParams, env: EnvParams, seed: int, validation: bool = False
+    ) -> None:
         self.world_params, self.env, self.seed, self.validation = world, env, seed, validation
         self.n_worlds, self.n_followers = env.n_worlds, world.n_followers
         self.obs_width = obs_width(N_NEIGHBOURS, env.base)
@@ -97,14 +141,19 @@ class FormationVecEnv:
 
     def reset(self) -> np.ndarray:
         self.episode += 1
-        seeds = (range(VALIDATION_SEED0, VALIDATION_SEED0 + self.n_worlds) if self.validation
-                 else train_world_seeds(self.seed, self.episode, self.n_worlds))
+        seeds = (
+            range(VALIDATION_SEED0, VALIDATION_SEED0 + self.n_worlds)
+            if self.validation
+            else train_world_seeds(self.seed, self.episode, self.n_worlds)
+        )
         params = self.world_params
         if self.env.randomise and not self.validation:
             profile_rng = np.random.default_rng([self.seed, 8, self.episode])
             weights = np.asarray(self.env.noise_weights) / np.sum(self.env.noise_weights)
-            self.profile = (str(profile_rng.choice(list(NOISE_PROFILES), p=weights)),
-                            str(profile_rng.choice(list(DENSITIES))))
+            self.profile = (
+                str(profile_rng.choice(list(NOISE_PROFILES), p=weights)),
+                str(profile_rng.choice(list(DENSITIES))),
+            )
             params = with_profile(params, *self.profile)
         self.world = World(params, seeds)
         w = self.world
@@ -114,22 +163,31 @@ class FormationVecEnv:
             phi = 2 * np.pi * self._jitter_rng.random(shape)
             w.state[..., 0] += r * np.cos(phi)
             w.state[..., 1] += r * np.sin(phi)
-            w.state[..., ALPHA] += np.deg2rad(self.env.start_heading_jitter_deg) * self._jitter_rng.uniform(-1, 1, shape)
+            w.state[..., ALPHA] += np.deg2rad(
+                self.env.start_heading_jitter_deg
+            ) * self._jitter_rng.uniform(-1, 1, shape)
         if self.observer is None:
-            self.observer = Observer(self.world_params, w.slots_m, w.geom.angles_rad, base=self.env.base)
+            self.observer = Observer(
+                self.world_params, w.slots_m, w.geom.angles_rad, base=self.env.base
+            )
         self.observer.reset()
         self.steps = 0
         return self.observer.observe(w.measure()).obs
 
-    def step(self, action: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict]:
+    def step(
+        self, action: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict]:
         w = self.world
         contact = w.step(action)
         m = w.measure()
         ob = self.observer.observe(m)
         e_true = w.tracking_error()  # (W, F, 2) the evaluation's e, from the simulator
         q = self.env.tracking_weight
-        cost = (tracking_cost(e_true, (q, q)) + avoidance_cost(self.env, self.world_params, ob, m.scan_m, self.observer)
-                + self.env.contact_cost * contact)
+        cost = (
+            tracking_cost(e_true, (q, q))
+            + avoidance_cost(self.env, self.world_params, ob, m.scan_m, self.observer)
+            + self.env.contact_cost * contact
+        )
         reward = -self.env.reward_scale * cost
         self.steps += 1
         shape = (self.n_worlds, self.n_followers)

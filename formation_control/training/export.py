@@ -1,4 +1,5 @@
 """Export the actor alone to ONNX, write policy.json beside it, and check ONNX Runtime == torch."""
+
 from __future__ import annotations
 
 import json
@@ -9,7 +10,13 @@ import torch
 
 from formation_control.avoidance.observation import OBS_LAYOUT_VERSION, obs_layout, obs_width
 from formation_control.policy.observer import N_NEIGHBOURS
-from formation_control.policy.onnx_policy import BASE_CONTROLLER, CONFIG_FILE, MODEL_FILE, POLICY_FORMAT, OnnxPolicy
+from formation_control.policy.onnx_policy import (
+    BASE_CONTROLLER,
+    CONFIG_FILE,
+    MODEL_FILE,
+    POLICY_FORMAT,
+    OnnxPolicy,
+)
 from formation_control.training.networks import Actor, ScaledActor
 from sim_world.params import WorldParams
 
@@ -18,8 +25,10 @@ def action_mapping(head: str, residual_scale: float) -> str:
     if head == "softmax":
         return "a = (2 u0 - 1) a_max, beta = (u1 - u2) beta_max, u = softmax(z)"
     if residual_scale > 0.0:
-        return (f"[a, beta] = clip(b + {residual_scale:g} tanh(z), -1, 1) [a_max, beta_max], "
-                "b = the base controller's normalised action (the observation's 'base' block)")
+        return (
+            f"[a, beta] = clip(b + {residual_scale:g} tanh(z), -1, 1) [a_max, beta_max], "
+            "b = the base controller's normalised action (the observation's 'base' block)"
+        )
     return "a = tanh(z0) a_max, beta = tanh(z1) beta_max"
 
 
@@ -27,27 +36,50 @@ def policy_config(actor: Actor, world: WorldParams, training: dict, command: str
     base = BASE_CONTROLLER if actor.residual_scale > 0.0 else None
     return {
         "format": POLICY_FORMAT,
-        "observation": {"layout_version": OBS_LAYOUT_VERSION, "width": obs_width(N_NEIGHBOURS, base is not None),
-                        "n_neighbours": N_NEIGHBOURS, "blocks": obs_layout(N_NEIGHBOURS, base is not None),
-                        "base": base},
-        "action": {"outputs": ["a_mps2", "beta_radps2"], "head": actor.head, "residual_scale": actor.residual_scale,
-                   "mapping": action_mapping(actor.head, actor.residual_scale),
-                   "a_max_mps2": world.a_max_mps2, "beta_max_radps2": world.beta_max_radps2},
+        "observation": {
+            "layout_version": OBS_LAYOUT_VERSION,
+            "width": obs_width(N_NEIGHBOURS, base is not None),
+            "n_neighbours": N_NEIGHBOURS,
+            "blocks": obs_layout(N_NEIGHBOURS, base is not None),
+            "base": base,
+        },
+        "action": {
+            "outputs": ["a_mps2", "beta_radps2"],
+            "head": actor.head,
+            "residual_scale": actor.residual_scale,
+            "mapping": action_mapping(actor.head, actor.residual_scale),
+            "a_max_mps2": world.a_max_mps2,
+            "beta_max_radps2": world.beta_max_radps2,
+        },
         "onnx": {"file": MODEL_FILE, "input": "obs", "output": "action"},
         "training": training,
         "command": command,
     }
 
 
-def export_policy(actor: Actor, world: WorldParams, out_dir: Path, training: dict, command: str,
-                  rng: np.random.Generator) -> float:
+def export_policy(
+    actor: Actor,
+    world: WorldParams,
+    out_dir: Path,
+    training: dict,
+    command: str,
+    rng: np.random.Generator,
+) -> float:
     """Write actor.onnx and policy.json to ``out_dir``; return max |ONNX - torch| over random observations."""
     out_dir.mkdir(parents=True, exist_ok=True)
     scaled = ScaledActor(actor, world.a_max_mps2, world.beta_max_radps2).eval()
     width = obs_width(N_NEIGHBOURS, actor.residual_scale > 0.0)
     example = torch.zeros(2, width)
-    torch.onnx.export(scaled, (example,), str(out_dir / MODEL_FILE), input_names=["obs"], output_names=["action"],
-                      dynamic_shapes={"obs": {0: torch.export.Dim("batch")}}, external_data=False, verbose=False)
+    torch.onnx.export(
+        scaled,
+        (example,),
+        str(out_dir / MODEL_FILE),
+        input_names=["obs"],
+        output_names=["action"],
+        dynamic_shapes={"obs": {0: torch.export.Dim("batch")}},
+        external_data=False,
+        verbose=False,
+    )
     config = policy_config(actor, world, training, command)
     (out_dir / CONFIG_FILE).write_text(json.dumps(config, indent=2) + "\n")
     obs = rng.normal(0.0, 2.0, size=(256, width)).astype(np.float32)

@@ -10,6 +10,7 @@ base controller's normalised action (the observation's last two entries); its la
 at zero, so before training it acts exactly as the base controller.
 ``ScaledActor`` multiplies by the limits; that is the graph exported to ONNX.
 """
+
 from __future__ import annotations
 
 import torch
@@ -28,12 +29,16 @@ def mlp(n_in: int, hidden: tuple[int, ...], n_out: int) -> nn.Sequential:
 
 
 class Actor(nn.Module):
-    def __init__(self, obs_width: int, hidden: tuple[int, ...], head: str, residual_scale: float = 0.0) -> None:
+    def __init__(
+        self, obs_width: int, hidden: tuple[int, ...], head: str, residual_scale: float = 0.0
+    ) -> None:
         super().__init__()
         if head not in HEADS:
             raise ValueError(f"head must be one of {', '.join(HEADS)}, got '{head}'")
         if residual_scale > 0.0 and head != "tanh":
-            raise ValueError("a residual actor needs the tanh head (its zero output is the base action)")
+            raise ValueError(
+                "a residual actor needs the tanh head (its zero output is the base action)"
+            )
         self.head, self.residual_scale = head, float(residual_scale)
         self.net = mlp(obs_width, hidden, 3 if head == "softmax" else 2)
         if self.residual_scale > 0.0:
@@ -73,7 +78,9 @@ class ScaledActor(nn.Module):
     def __init__(self, actor: Actor, a_max_mps2: float, beta_max_radps2: float) -> None:
         super().__init__()
         self.actor = actor
-        self.register_buffer("scale", torch.tensor([a_max_mps2, beta_max_radps2], dtype=torch.float32))
+        self.register_buffer(
+            "scale", torch.tensor([a_max_mps2, beta_max_radps2], dtype=torch.float32)
+        )
 
     def forward(self, obs: torch.Tensor) -> torch.Tensor:
         return self.actor(obs) * self.scale

@@ -4,6 +4,7 @@ For users who train with other multi-agent libraries. Agents are ``robot_<i>``; 
 the observation vector of ``avoidance/observation.py`` and acts with [a m/s^2, beta rad/s^2]. At truncation (``episode_steps``)
 every agent leaves and the final observation is returned, as the PettingZoo API asks.
 """
+
 from __future__ import annotations
 
 import functools
@@ -25,14 +26,18 @@ class FormationParallelEnv(ParallelEnv):
         self.possible_agents = [f"robot_{i}" for i in range(self.world_params.n_followers)]
         self.agents: list[str] = []
         self._vec: FormationVecEnv | None = None
-        self._limits = np.array([self.world_params.a_max_mps2, self.world_params.beta_max_radps2], dtype=np.float32)
+        self._limits = np.array(
+            [self.world_params.a_max_mps2, self.world_params.beta_max_radps2], dtype=np.float32
+        )
 
     @functools.lru_cache(maxsize=None)
     def observation_space(self, agent: str) -> spaces.Box:
         from formation_control.avoidance.observation import obs_width
         from formation_control.policy.observer import N_NEIGHBOURS
 
-        return spaces.Box(-np.inf, np.inf, (obs_width(N_NEIGHBOURS, self.env_params.base),), np.float32)
+        return spaces.Box(
+            -np.inf, np.inf, (obs_width(N_NEIGHBOURS, self.env_params.base),), np.float32
+        )
 
     @functools.lru_cache(maxsize=None)
     def action_space(self, agent: str) -> spaces.Box:
@@ -53,10 +58,16 @@ class FormationParallelEnv(ParallelEnv):
         obs, reward, terminated, truncated, info = self._vec.step(act)
         obs = info.get("final_obs", obs)[0]
         agents = self.agents
-        out = ({a: obs[i] for i, a in enumerate(agents)}, {a: float(reward[0, i]) for i, a in enumerate(agents)},
-               {a: bool(terminated[0, i]) for i, a in enumerate(agents)},
-               {a: bool(truncated[0, i]) for i, a in enumerate(agents)},
-               {a: {"tracking_error_m": float(info["tracking_error_m"][0, i])} for i, a in enumerate(agents)})
+        out = (
+            {a: obs[i] for i, a in enumerate(agents)},
+            {a: float(reward[0, i]) for i, a in enumerate(agents)},
+            {a: bool(terminated[0, i]) for i, a in enumerate(agents)},
+            {a: bool(truncated[0, i]) for i, a in enumerate(agents)},
+            {
+                a: {"tracking_error_m": float(info["tracking_error_m"][0, i])}
+                for i, a in enumerate(agents)
+            },
+        )
         if truncated.any() or terminated.any():
             self.agents = []
         return out

@@ -11,13 +11,14 @@ often not its best. Writes log.csv (one row per episode), checkpoint.pt (the las
 and optimisers, to inspect; nothing resumes from it), actor.onnx and policy.json (the
 selected actor) and config.json.
 """
+
 from __future__ import annotations
 
 import copy
 import csv
-from dataclasses import replace
 import json
 import time
+from dataclasses import replace
 from pathlib import Path
 
 import numba
@@ -34,9 +35,25 @@ from formation_control.training.export import export_policy
 from formation_control.training.networks import Actor, Critic
 from sim_world.params import WorldParams
 
-LOG_FIELDS = ("episode", "profile", "world_episodes", "env_steps", "transitions", "updates", "wall_s", "tracking_error_m",
-              "collision_rate_pct", "reward_mean", "critic_loss", "actor_loss", "q_mean", "val_reward", "val_score",
-              "val_tracking_error_m", "val_collision_rate_pct")
+LOG_FIELDS = (
+    "episode",
+    "profile",
+    "world_episodes",
+    "env_steps",
+    "transitions",
+    "updates",
+    "wall_s",
+    "tracking_error_m",
+    "collision_rate_pct",
+    "reward_mean",
+    "critic_loss",
+    "actor_loss",
+    "q_mean",
+    "val_reward",
+    "val_score",
+    "val_tracking_error_m",
+    "val_collision_rate_pct",
+)
 
 
 def polyak(target: nn.Module, source: nn.Module, tau: float) -> None:
@@ -45,9 +62,17 @@ def polyak(target: nn.Module, source: nn.Module, tau: float) -> None:
             t.lerp_(s, tau)
 
 
-def ddpg_update(cfg: DDPGConfig, batch: tuple[np.ndarray, ...], actor: Actor, critic: Critic, actor_t: Actor,
-                critic_t: Critic, opt_a: torch.optim.Optimizer, opt_c: torch.optim.Optimizer,
-                update_actor: bool = True) -> tuple[float, float, float]:
+def ddpg_update(
+    cfg: DDPGConfig,
+    batch: tuple[np.ndarray, ...],
+    actor: Actor,
+    critic: Critic,
+    actor_t: Actor,
+    critic_t: Critic,
+    opt_a: torch.optim.Optimizer,
+    opt_c: torch.optim.Optimizer,
+    update_actor: bool = True,
+) -> tuple[float, float, float]:
     """One critic step and (if ``update_actor``) one actor step on a minibatch; returns (critic
     loss, actor loss, mean Q). The actor loss is -Q plus ``residual_penalty`` x the residual's
     mean square (0 for a plain actor)."""
@@ -61,7 +86,9 @@ def ddpg_update(cfg: DDPGConfig, batch: tuple[np.ndarray, ...], actor: Actor, cr
     nn.utils.clip_grad_norm_(critic.parameters(), cfg.grad_clip)
     opt_c.step()
     action, residual = actor.act_and_residual(obs)
-    actor_loss = -critic(obs, action).mean() + cfg.residual_penalty * residual.pow(2).sum(-1).mean()
+    actor_loss = (
+        -critic(obs, action).mean() + cfg.residual_penalty * residual.pow(2).sum(-1).mean()
+    )
     if update_actor:
         opt_a.zero_grad()
         actor_loss.backward()
@@ -75,7 +102,9 @@ def ddpg_update(cfg: DDPGConfig, batch: tuple[np.ndarray, ...], actor: Actor, cr
 def validate(cfg: DDPGConfig, actor: Actor, world: WorldParams) -> list[dict[str, float]]:
     """Mean reward, tracking error and collision rate of the noiseless actor on the validation
     worlds, per validation profile (each the same worlds every time)."""
-    env_params = replace(cfg.env, n_worlds=cfg.val_worlds, episode_steps=cfg.val_steps)  # starts at the slots
+    env_params = replace(
+        cfg.env, n_worlds=cfg.val_worlds, episode_steps=cfg.val_steps
+    )  # starts at the slots
     limits = np.array([world.a_max_mps2, world.beta_max_radps2])
     out = []
     for cell in cfg.val_profiles:
@@ -90,36 +119,64 @@ def validate(cfg: DDPGConfig, actor: Actor, world: WorldParams) -> list[dict[str
             err_sum += info["tracking_error_m"].mean()
             contact_sum += info["contact"].mean()
         n = cfg.val_steps
-        out.append({"reward": reward_sum / n, "tracking_error_m": err_sum / n, "collision_rate_pct": 100 * contact_sum / n})
+        out.append(
+            {
+                "reward": reward_sum / n,
+                "tracking_error_m": err_sum / n,
+                "collision_rate_pct": 100 * contact_sum / n,
+            }
+        )
     return out
 
 
-def validation_row(per_profile: list[dict[str, float]], reference: list[dict[str, float]]) -> dict[str, float]:
+def validation_row(
+    per_profile: list[dict[str, float]], reference: list[dict[str, float]]
+) -> dict[str, float]:
     """The log's validation columns: means over the profiles, and the selection score, the mean
     over profiles of reward / |reference reward| (the actor before training: for a residual
     actor, its base controller), so that every profile counts alike (the paper's noise gives
     rewards 3-4x those of the others)."""
-    score = np.mean([p["reward"] / max(abs(r["reward"]), 1e-9) for p, r in zip(per_profile, reference)])
-    return {"val_reward": round(float(np.mean([p["reward"] for p in per_profile])), 5),
-            "val_score": round(float(score), 5),
-            "val_tracking_error_m": round(float(np.mean([p["tracking_error_m"] for p in per_profile])), 5),
-            "val_collision_rate_pct": round(float(np.mean([p["collision_rate_pct"] for p in per_profile])), 4)}
+    score = np.mean(
+        [p["reward"] / max(abs(r["reward"]), 1e-9) for p, r in zip(per_profile, reference)]
+    )
+    return {
+        "val_reward": round(float(np.mean([p["reward"] for p in per_profile])), 5),
+        "val_score": round(float(score), 5),
+        "val_tracking_error_m": round(
+            float(np.mean([p["tracking_error_m"] for p in per_profile])), 5
+        ),
+        "val_collision_rate_pct": round(
+            float(np.mean([p["collision_rate_pct"] for p in per_profile])), 4
+        ),
+    }
 
 
-def train(cfg: DDPGConfig, out: Path, world: WorldParams | None = None, command: str = "",
-          progress: bool = True) -> dict:
+def train(
+    cfg: DDPGConfig,
+    out: Path,
+    world: WorldParams | None = None,
+    command: str = "",
+    progress: bool = True,
+) -> dict:
     """Train, export and return a summary {wall_s, updates, export_max_abs_diff, ...}."""
     world = world or WorldParams()
     out.mkdir(parents=True, exist_ok=True)
     torch.set_num_threads(cfg.threads)
     numba.set_num_threads(min(cfg.threads, numba.config.NUMBA_NUM_THREADS))
     torch.manual_seed(cfg.seed)
-    rng = np.random.default_rng([cfg.seed, 1])  # exploration noise, random warm-up actions, minibatches
-    (out / "config.json").write_text(json.dumps({"ddpg": cfg.to_dict(), "command": command}, indent=2) + "\n")
+    rng = np.random.default_rng(
+        [cfg.seed, 1]
+    )  # exploration noise, random warm-up actions, minibatches
+    (out / "config.json").write_text(
+        json.dumps({"ddpg": cfg.to_dict(), "command": command}, indent=2) + "\n"
+    )
 
     env = FormationVecEnv(world, cfg.env, cfg.seed)
     width, shape = env.obs_width, (env.n_worlds, env.n_followers, 2)
-    actor, critic = Actor(width, cfg.hidden, cfg.head, cfg.residual_scale), Critic(width, cfg.hidden)
+    actor, critic = (
+        Actor(width, cfg.hidden, cfg.head, cfg.residual_scale),
+        Critic(width, cfg.hidden),
+    )
     actor_t, critic_t = copy.deepcopy(actor), copy.deepcopy(critic)
     opt_a = torch.optim.Adam(actor.parameters(), lr=cfg.actor_lr)
     opt_c = torch.optim.Adam(critic.parameters(), lr=cfg.critic_lr)
@@ -128,16 +185,37 @@ def train(cfg: DDPGConfig, out: Path, world: WorldParams | None = None, command:
 
     t0 = time.perf_counter()
     updates, episode = 0, 0
-    best = {"val_score": -np.inf, "val_reward": None, "episode": 0, "actor": copy.deepcopy(actor.state_dict())}
-    reference = validate(cfg, actor, world)  # the actor before training: the selection score's unit
+    best = {
+        "val_score": -np.inf,
+        "val_reward": None,
+        "episode": 0,
+        "actor": copy.deepcopy(actor.state_dict()),
+    }
+    reference = validate(
+        cfg, actor, world
+    )  # the actor before training: the selection score's unit
     with open(out / "log.csv", "w", newline="") as log_file:
         log = csv.DictWriter(log_file, LOG_FIELDS)
         log.writeheader()
         obs = env.reset()  # (W, F, D)
-        ep = {"err": 0.0, "contact": 0.0, "reward": 0.0, "n": 0, "losses": [], "profile": "/".join(env.profile)}
-        bar = tqdm(range(cfg.total_env_steps), desc=f"train {cfg.env.cost}", unit="step", disable=not progress)
+        ep = {
+            "err": 0.0,
+            "contact": 0.0,
+            "reward": 0.0,
+            "n": 0,
+            "losses": [],
+            "profile": "/".join(env.profile),
+        }
+        bar = tqdm(
+            range(cfg.total_env_steps),
+            desc=f"train {cfg.env.cost}",
+            unit="step",
+            disable=not progress,
+        )
         for step in bar:
-            if step < cfg.learning_starts:  # random actions (a residual actor: random residuals on its base)
+            if (
+                step < cfg.learning_starts
+            ):  # random actions (a residual actor: random residuals on its base)
                 act = rng.uniform(-1.0, 1.0, shape)
                 if cfg.residual_scale > 0.0:
                     act = np.clip(obs[..., -2:] + cfg.residual_scale * act, -1.0, 1.0)
@@ -147,8 +225,13 @@ def train(cfg: DDPGConfig, out: Path, world: WorldParams | None = None, command:
                 act = np.clip(act + rng.normal(0.0, cfg.exploration_std, shape), -1.0, 1.0)
             next_obs, reward, terminated, truncated, info = env.step(act * limits)
             stored_next = info.get("final_obs", next_obs)
-            buffer.add(obs.reshape(-1, width), act.reshape(-1, 2), reward.ravel(), stored_next.reshape(-1, width),
-                       terminated.ravel())
+            buffer.add(
+                obs.reshape(-1, width),
+                act.reshape(-1, 2),
+                reward.ravel(),
+                stored_next.reshape(-1, width),
+                terminated.ravel(),
+            )
             obs = next_obs
             ep["err"] += info["tracking_error_m"].mean()
             ep["contact"] += info["contact"].mean()
@@ -156,46 +239,128 @@ def train(cfg: DDPGConfig, out: Path, world: WorldParams | None = None, command:
             ep["n"] += 1
             if step >= cfg.learning_starts:
                 for _ in range(cfg.updates_per_step):
-                    ep["losses"].append(ddpg_update(cfg, buffer.sample(rng, cfg.batch_size), actor, critic,
-                                                    actor_t, critic_t, opt_a, opt_c, step >= cfg.actor_starts))
+                    ep["losses"].append(
+                        ddpg_update(
+                            cfg,
+                            buffer.sample(rng, cfg.batch_size),
+                            actor,
+                            critic,
+                            actor_t,
+                            critic_t,
+                            opt_a,
+                            opt_c,
+                            step >= cfg.actor_starts,
+                        )
+                    )
                     updates += 1
             if truncated.all():
                 episode += 1
                 losses = np.mean(ep["losses"], axis=0) if ep["losses"] else np.full(3, np.nan)
-                row = {"episode": episode, "profile": ep["profile"], "world_episodes": episode * env.n_worlds, "env_steps": step + 1,
-                       "transitions": (step + 1) * env.n_worlds * env.n_followers, "updates": updates,
-                       "wall_s": round(time.perf_counter() - t0, 2),
-                       "tracking_error_m": round(ep["err"] / ep["n"], 5),
-                       "collision_rate_pct": round(100 * ep["contact"] / ep["n"], 4),
-                       "reward_mean": round(ep["reward"] / ep["n"], 5), "critic_loss": round(losses[0], 6),
-                       "actor_loss": round(losses[1], 6), "q_mean": round(losses[2], 5)}
-                if episode % cfg.val_every_episodes == 0 and step >= max(cfg.learning_starts, cfg.actor_starts):
+                row = {
+                    "episode": episode,
+                    "profile": ep["profile"],
+                    "world_episodes": episode * env.n_worlds,
+                    "env_steps": step + 1,
+                    "transitions": (step + 1) * env.n_worlds * env.n_followers,
+                    "updates": updates,
+                    "wall_s": round(time.perf_counter() - t0, 2),
+                    "tracking_error_m": round(ep["err"] / ep["n"], 5),
+                    "collision_rate_pct": round(100 * ep["contact"] / ep["n"], 4),
+                    "reward_mean": round(ep["reward"] / ep["n"], 5),
+                    "critic_loss": round(losses[0], 6),
+                    "actor_loss": round(losses[1], 6),
+                    "q_mean": round(losses[2], 5),
+                }
+                if episode % cfg.val_every_episodes == 0 and step >= max(
+                    cfg.learning_starts, cfg.actor_starts
+                ):
                     row.update(validation_row(validate(cfg, actor, world), reference))
                     if row["val_score"] > best["val_score"]:
-                        best = {"val_score": row["val_score"], "val_reward": row["val_reward"], "episode": episode,
-                                "actor": copy.deepcopy(actor.state_dict())}
+                        best = {
+                            "val_score": row["val_score"],
+                            "val_reward": row["val_reward"],
+                            "episode": episode,
+                            "actor": copy.deepcopy(actor.state_dict()),
+                        }
                 if episode % cfg.log_every_episodes == 0:
                     log.writerow(row)
                     log_file.flush()
                 bar.set_postfix(err=row["tracking_error_m"], coll=row["collision_rate_pct"])
                 if episode % cfg.checkpoint_every_episodes == 0:
-                    save_checkpoint(out / "checkpoint.pt", actor, critic, actor_t, critic_t, opt_a, opt_c, step + 1, updates)
-                ep = {"err": 0.0, "contact": 0.0, "reward": 0.0, "n": 0, "losses": [], "profile": "/".join(env.profile)}
+                    save_checkpoint(
+                        out / "checkpoint.pt",
+                        actor,
+                        critic,
+                        actor_t,
+                        critic_t,
+                        opt_a,
+                        opt_c,
+                        step + 1,
+                        updates,
+                    )
+                ep = {
+                    "err": 0.0,
+                    "contact": 0.0,
+                    "reward": 0.0,
+                    "n": 0,
+                    "losses": [],
+                    "profile": "/".join(env.profile),
+                }
         bar.close()
     wall_s = time.perf_counter() - t0
-    save_checkpoint(out / "checkpoint.pt", actor, critic, actor_t, critic_t, opt_a, opt_c, cfg.total_env_steps, updates)
-    training = {"ddpg": cfg.to_dict(), "wall_s": round(wall_s, 1), "updates": updates, "episodes": episode,
-                "transitions": cfg.total_env_steps * env.n_worlds * env.n_followers,
-                "selected": {"episode": best["episode"], "val_score": best["val_score"], "val_reward": best["val_reward"]},
-                "reference_validation": validation_row(reference, reference)}
+    save_checkpoint(
+        out / "checkpoint.pt",
+        actor,
+        critic,
+        actor_t,
+        critic_t,
+        opt_a,
+        opt_c,
+        cfg.total_env_steps,
+        updates,
+    )
+    training = {
+        "ddpg": cfg.to_dict(),
+        "wall_s": round(wall_s, 1),
+        "updates": updates,
+        "episodes": episode,
+        "transitions": cfg.total_env_steps * env.n_worlds * env.n_followers,
+        "selected": {
+            "episode": best["episode"],
+            "val_score": best["val_score"],
+            "val_reward": best["val_reward"],
+        },
+        "reference_validation": validation_row(reference, reference),
+    }
     if best["episode"] > 0:
         actor.load_state_dict(best["actor"])
-    diff = export_policy(actor, world, out, training, command, np.random.default_rng([cfg.seed, 2]))
+    diff = export_policy(
+        actor, world, out, training, command, np.random.default_rng([cfg.seed, 2])
+    )
     return {**training, "export_max_abs_diff": diff}
 
 
-def save_checkpoint(path: Path, actor: Actor, critic: Critic, actor_t: Actor, critic_t: Critic,
-                    opt_a: torch.optim.Optimizer, opt_c: torch.optim.Optimizer, env_steps: int, updates: int) -> None:
-    torch.save({"actor": actor.state_dict(), "critic": critic.state_dict(), "actor_target": actor_t.state_dict(),
-                "critic_target": critic_t.state_dict(), "actor_opt": opt_a.state_dict(), "critic_opt": opt_c.state_dict(),
-                "env_steps": env_steps, "updates": updates}, path)
+def save_checkpoint(
+    path: Path,
+    actor: Actor,
+    critic: Critic,
+    actor_t: Actor,
+    critic_t: Critic,
+    opt_a: torch.optim.Optimizer,
+    opt_c: torch.optim.Optimizer,
+    env_steps: int,
+    updates: int,
+) -> None:
+    torch.save(
+        {
+            "actor": actor.state_dict(),
+            "critic": critic.state_dict(),
+            "actor_target": actor_t.state_dict(),
+            "critic_target": critic_t.state_dict(),
+            "actor_opt": opt_a.state_dict(),
+            "critic_opt": opt_c.state_dict(),
+            "env_steps": env_steps,
+            "updates": updates,
+        },
+        path,
+    )

@@ -8,9 +8,24 @@ from sim_world.metrics import METRIC_KEYS
 def test_evaluate_writes_every_method_on_the_same_worlds(tmp_path):
     out = tmp_path / "eval.json"
     md = tmp_path / "RESULTS.md"
-    cmd = [sys.executable, "-m", "formation_control.cli", "evaluate", "--methods",
-           "apf-controller,stream-controller,tracking", "--episodes", "3", "--steps", "80", "--seed0", "5",
-           "--json", str(out), "--results-md", str(md)]
+    cmd = [
+        sys.executable,
+        "-m",
+        "formation_control.cli",
+        "evaluate",
+        "--methods",
+        "apf-controller,stream-controller,tracking",
+        "--episodes",
+        "3",
+        "--steps",
+        "80",
+        "--seed0",
+        "5",
+        "--json",
+        str(out),
+        "--results-md",
+        str(md),
+    ]
     proc = subprocess.run(cmd, check=True, capture_output=True, text=True)
     report = json.loads(out.read_text())
     assert set(report["methods"]) == {"apf-controller", "stream-controller", "tracking"}
@@ -21,7 +36,16 @@ def test_evaluate_writes_every_method_on_the_same_worlds(tmp_path):
 
 
 def test_paper_protocol_refuses_other_sizes():
-    cmd = [sys.executable, "-m", "formation_control.cli", "evaluate", "--protocol", "paper", "--episodes", "5"]
+    cmd = [
+        sys.executable,
+        "-m",
+        "formation_control.cli",
+        "evaluate",
+        "--protocol",
+        "paper",
+        "--episodes",
+        "5",
+    ]
     proc = subprocess.run(cmd, capture_output=True, text=True)
     assert proc.returncode == 2 and "--protocol paper fixes --episodes" in proc.stderr
 
@@ -33,7 +57,16 @@ def test_unknown_method_is_a_one_line_error():
 
 
 def test_robustness_protocol_is_fixed_too():
-    cmd = [sys.executable, "-m", "formation_control.cli", "evaluate", "--protocol", "robustness", "--steps", "100"]
+    cmd = [
+        sys.executable,
+        "-m",
+        "formation_control.cli",
+        "evaluate",
+        "--protocol",
+        "robustness",
+        "--steps",
+        "100",
+    ]
     proc = subprocess.run(cmd, capture_output=True, text=True)
     assert proc.returncode == 2 and "--protocol robustness fixes --steps to 2500" in proc.stderr
 
@@ -43,12 +76,20 @@ def test_robustness_report_and_section(tmp_path):
     from pathlib import Path
 
     from formation_control.cli import evaluate_method
-    from formation_control.robustness import ROBUSTNESS_CELLS, run_robustness, write_robustness_section
+    from formation_control.robustness import (
+        ROBUSTNESS_CELLS,
+        run_robustness,
+        write_robustness_section,
+    )
     from sim_world.params import WorldParams
 
     proto = {"episodes": 2, "steps": 40, "seed0": 7}
-    report = run_robustness(WorldParams(), ["tracking", "stream-controller"],
-                            lambda p, m: evaluate_method(p, m, proto)[0], proto)
+    report = run_robustness(
+        WorldParams(),
+        ["tracking", "stream-controller"],
+        lambda p, m: evaluate_method(p, m, proto)[0],
+        proto,
+    )
     assert list(report["cells"]) == list(ROBUSTNESS_CELLS)
     eight = report["cells"]["low/paper/8"]["protocol"]
     assert eight["n_followers"] == 8 and eight["noise_scale"] == 0.25 and eight["seed0"] == 7

@@ -7,8 +7,21 @@ from sim_world.metrics import METRIC_KEYS
 
 
 def simulate(out: Path, *extra: str) -> subprocess.CompletedProcess:
-    cmd = [sys.executable, "-m", "formation_control.cli", "simulate", "--controller", "tracking", "--steps", "150",
-           "--seed", "0", "--out", str(out), *extra]
+    cmd = [
+        sys.executable,
+        "-m",
+        "formation_control.cli",
+        "simulate",
+        "--controller",
+        "tracking",
+        "--steps",
+        "150",
+        "--seed",
+        "0",
+        "--out",
+        str(out),
+        *extra,
+    ]
     return subprocess.run(cmd, check=True, capture_output=True, text=True)
 
 
@@ -20,13 +33,24 @@ def test_simulate_writes_metrics_and_pictures(tmp_path):
     assert (tmp_path / "a" / "trajectories.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert (tmp_path / "a" / "episode.gif").read_bytes()[:6] in (b"GIF89a", b"GIF87a")
     simulate(tmp_path / "b", "--no-gif")
-    assert (tmp_path / "a" / "metrics.json").read_bytes() == (tmp_path / "b" / "metrics.json").read_bytes()
+    assert (tmp_path / "a" / "metrics.json").read_bytes() == (
+        tmp_path / "b" / "metrics.json"
+    ).read_bytes()
 
 
 def test_bad_params_file_gives_one_line_error(tmp_path):
     bad = tmp_path / "bad.yaml"
     bad.write_text("sim_world:\n  ros__parameters:\n    lidar_beams: 3\n")
-    cmd = [sys.executable, "-m", "formation_control.cli", "simulate", "--params", str(bad), "--out", str(tmp_path)]
+    cmd = [
+        sys.executable,
+        "-m",
+        "formation_control.cli",
+        "simulate",
+        "--params",
+        str(bad),
+        "--out",
+        str(tmp_path),
+    ]
     proc = subprocess.run(cmd, capture_output=True, text=True)
     assert proc.returncode == 2
     assert proc.stderr.strip().count("\n") == 0 and "lidar_beams" in proc.stderr

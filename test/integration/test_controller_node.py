@@ -1,5 +1,6 @@
 """The follower_controller node alone, as on a real robot: zero command on stale inputs and
 resume, one-line exit on a bad parameter or a missing or mismatched model."""
+
 from __future__ import annotations
 
 import json
@@ -25,30 +26,45 @@ def start_exit(*params: str) -> subprocess.CompletedProcess:
     return subprocess.run([*NODE, *params], capture_output=True, text=True, timeout=60)
 
 
-@pytest.mark.parametrize("params, reason", [
-    (("-p", "data_timeout_s:=-1.0"), "data_timeout_s out of range"),
-    (("-p", "lidar_n_beams:=many"), "expecting type 'INTEGER'"),
-    (("-p", "controller:=magic"), "controller must be one of"),
-    (("-p", "executor:=threads"), "executor must be one of"),
-    (("-p", "controller:=ddpg-stream", "-p", "model_dir:=/nonexistent/model"), "no policy config at /nonexistent/model"),
-    (("-p", "controller:=ddpg-stream", "-p", "a_max_mps2:=0.5"), "model trained for a_max_mps2"),
-])
+@pytest.mark.parametrize(
+    "params, reason",
+    [
+        (("-p", "data_timeout_s:=-1.0"), "data_timeout_s out of range"),
+        (("-p", "lidar_n_beams:=many"), "expecting type 'INTEGER'"),
+        (("-p", "controller:=magic"), "controller must be one of"),
+        (("-p", "executor:=threads"), "executor must be one of"),
+        (
+            ("-p", "controller:=ddpg-stream", "-p", "model_dir:=/nonexistent/model"),
+            "no policy config at /nonexistent/model",
+        ),
+        (
+            ("-p", "controller:=ddpg-stream", "-p", "a_max_mps2:=0.5"),
+            "model trained for a_max_mps2",
+        ),
+    ],
+)
 def test_bad_start_exits_with_one_line_reason(params, reason):
     done = start_exit(*params)
     out = (done.stdout + done.stderr).strip().splitlines()
     assert done.returncode == 2
-    assert len(out) == 1 and out[0].startswith("follower_controller: error:") and reason in out[0], out
+    assert (
+        len(out) == 1 and out[0].startswith("follower_controller: error:") and reason in out[0]
+    ), out
 
 
 def test_params_file_applies_to_a_namespaced_node(tmp_path):
     """params/follower_controller.yaml reaches the node in a robot's namespace: a bad value put
     in a copy of it stops the node with its reason (a key that did not match would be ignored)."""
-    shipped = (Path(__file__).resolve().parents[2] / "params" / "follower_controller.yaml").read_text()
+    shipped = (
+        Path(__file__).resolve().parents[2] / "params" / "follower_controller.yaml"
+    ).read_text()
     assert "controller: ddpg-stream" in shipped
     params = tmp_path / "follower_controller.yaml"
     params.write_text(shipped.replace("controller: ddpg-stream", "controller: magic"))
     done = start_exit("-r", "__ns:=/robot_3", "--params-file", str(params))
-    assert done.returncode == 2 and "controller must be one of" in done.stdout, done.stdout + done.stderr
+    assert done.returncode == 2 and "controller must be one of" in done.stdout, (
+        done.stdout + done.stderr
+    )
 
 
 def test_mismatched_model_layout_exits(tmp_path):
@@ -68,21 +84,39 @@ def computed(m: AccelStamped) -> bool:
 @pytest.mark.parametrize("executor", ["events", "single"])
 def test_zero_command_while_inputs_are_stale_and_resume(executor):
     """... on either executor; Ctrl-C then stops the node (Jazzy's EventsExecutor.spin() would hang)."""
-    proc = subprocess.Popen([*NODE, "-r", "__ns:=/robot_0", "-p", "robot_index:=0", "-p", "data_timeout_s:=0.5",
-                             "-p", f"executor:={executor}"], stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    proc = subprocess.Popen(
+        [
+            *NODE,
+            "-r",
+            "__ns:=/robot_0",
+            "-p",
+            "robot_index:=0",
+            "-p",
+            "data_timeout_s:=0.5",
+            "-p",
+            f"executor:={executor}",
+        ],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
+    )
     rclpy.init()
     probe = ControllerProbe()
     try:
         probe.wait_matched()
         fresh = probe.run(2.0)
         assert sum(computed(m) for m in fresh) >= 10
-        assert any(abs(m.accel.linear.x) > 1e-3 for m in fresh if computed(m)), "the policy drives toward its slot"
-        stale = probe.run(2.0, skip="odom")  # odom stops: nothing can be computed, odom ages past 0.5 s
-        late = stale[len(stale) // 2:]
+        assert any(abs(m.accel.linear.x) > 1e-3 for m in fresh if computed(m)), (
+            "the policy drives toward its slot"
+        )
+        stale = probe.run(
+            2.0, skip="odom"
+        )  # odom stops: nothing can be computed, odom ages past 0.5 s
+        late = stale[len(stale) // 2 :]
         assert late and not any(computed(m) for m in late)
         assert all(m.accel.linear.x == 0.0 and m.accel.angular.z == 0.0 for m in late)
         resumed = probe.run(2.0)
-        assert sum(computed(m) for m in resumed[len(resumed) // 2:]) >= 5
+        assert sum(computed(m) for m in resumed[len(resumed) // 2 :]) >= 5
         assert proc.poll() is None
     finally:
         probe.close()

@@ -1,5 +1,6 @@
 """The real multi-process ROS trial (short): bag contents, counts, metrics, and parity with the
 offline simulator on the same world seed."""
+
 import json
 import os
 import re
@@ -17,14 +18,23 @@ from sim_world.params import WorldParams
 STEPS, FOLLOWERS, SEED = 60, 4, 3
 
 
-@pytest.fixture(scope="module", params=[("stream-controller", "accel"), ("ddpg-stream", "accel"),
-                                        ("stream-controller", "vel")], ids=lambda p: "-".join(p))
+@pytest.fixture(
+    scope="module",
+    params=[
+        ("stream-controller", "accel"),
+        ("ddpg-stream", "accel"),
+        ("stream-controller", "vel"),
+    ],
+    ids=lambda p: "-".join(p),
+)
 def trial(request, tmp_path_factory):
     """A trial per (controller, command interface the simulator reads)."""
     os.environ["ROS_DOMAIN_ID"] = str(120 + os.getpid() % 100)
     out = tmp_path_factory.mktemp("trial")
     controller, interface = request.param
-    bag = run_trial(FOLLOWERS, STEPS, SEED, out, controller, timeout_s=300, command_interface=interface)
+    bag = run_trial(
+        FOLLOWERS, STEPS, SEED, out, controller, timeout_s=300, command_interface=interface
+    )
     return controller, bag, report(bag)
 
 
@@ -43,7 +53,10 @@ def test_bag_has_every_topic_with_consistent_counts(trial):
     written = json.loads((bag / "counts.json").read_text())
     assert written["received"] == written["written"] == sum(counts.values())
     assert set(metrics) == set(METRIC_KEYS) and all(np.isfinite(v) for v in metrics.values())
-    assert metrics["obstacle_contact_pct"] + metrics["pair_contact_pct"] >= metrics["collision_rate_pct"] - 1e-9
+    assert (
+        metrics["obstacle_contact_pct"] + metrics["pair_contact_pct"]
+        >= metrics["collision_rate_pct"] - 1e-9
+    )
 
 
 def test_ros_trial_matches_offline_simulator(trial):
@@ -59,13 +72,15 @@ def test_ros_trial_matches_offline_simulator(trial):
     controller, _, (_, data) = trial
     fol, nav, contacts = trial_arrays(data)
     params = WorldParams(n_followers=FOLLOWERS, slot_angles_deg=())
-    _, rec = run_episodes(params, controller_factory(controller, params), [SEED], STEPS, record_world=0)
+    _, rec = run_episodes(
+        params, controller_factory(controller, params), [SEED], STEPS, record_world=0
+    )
     offline = rec.arrays()
     # bag step k (k = 1..T-1, matched follower/navigator stamps) <-> offline state after k steps
     k = len(fol)
     assert k == STEPS - 1
-    assert np.max(np.abs(fol - offline["followers_m"][1:k + 1])) < 1e-4
-    assert np.max(np.abs(nav - offline["navigator_m"][1:k + 1])) < 1e-9
+    assert np.max(np.abs(fol - offline["followers_m"][1 : k + 1])) < 1e-4
+    assert np.max(np.abs(nav - offline["navigator_m"][1 : k + 1])) < 1e-9
     assert np.array_equal(contacts != 0, offline["contact"])
 
 
@@ -75,7 +90,9 @@ def test_realtime_trial_is_paced_by_the_wall_clock(tmp_path):
     the trial's simulated duration (lockstep runs this trial several times faster)."""
     os.environ["ROS_DOMAIN_ID"] = str(120 + os.getpid() % 100)
     steps = 30
-    bag = run_trial(FOLLOWERS, steps, SEED, tmp_path, "stream-controller", timeout_s=300, mode="realtime")
+    bag = run_trial(
+        FOLLOWERS, steps, SEED, tmp_path, "stream-controller", timeout_s=300, mode="realtime"
+    )
     metrics, data = report(bag)
     counts = data["counts"]
     for i in range(FOLLOWERS):

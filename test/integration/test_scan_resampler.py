@@ -1,5 +1,6 @@
 """ScanResampler (the follower node's LaserScan edge) against a plain per-reading loop, for the
 simulator's geometry and for real lidars' (denser, sparser, starting at 0 rad, wrapping)."""
+
 from __future__ import annotations
 
 import math
@@ -29,8 +30,14 @@ def plain_resample(msg: LaserScan, geom: BeamGeometry) -> np.ndarray:
     return out
 
 
-def scan(n: int, angle_min_rad: float, increment_rad: float, rng: np.random.Generator,
-         range_min_m: float = 0.05, range_max_m: float = 8.0) -> LaserScan:
+def scan(
+    n: int,
+    angle_min_rad: float,
+    increment_rad: float,
+    rng: np.random.Generator,
+    range_min_m: float = 0.05,
+    range_max_m: float = 8.0,
+) -> LaserScan:
     """Random readings with NaN, +/-Inf, below range_min and above range_max mixed in (REP 117)."""
     r = rng.uniform(0.0, 3.0, n)
     special = rng.choice([np.nan, np.inf, -np.inf, 0.01, 9.0], n)

@@ -2,14 +2,25 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
-from formation_control.avoidance.costs import apf_cost, exponential_cost, stream_cost, tracking_cost
+from formation_control.avoidance.costs import (
+    apf_cost,
+    exponential_cost,
+    stream_cost,
+    tracking_cost,
+)
 from formation_control.avoidance.cylinder import circumcircle, lsq_circle, virtual_cylinders
 from formation_control.avoidance.intervals import find_intervals, front_beams
 from formation_control.avoidance.observation import E_OBS_MAX_M, clip_norm
 from formation_control.avoidance.params import AvoidanceParams
-from formation_control.avoidance.stream import StreamAvoidance, bound_value, robot_stream_value, stream_value
+from formation_control.avoidance.stream import (
+    StreamAvoidance,
+    bound_value,
+    robot_stream_value,
+    stream_value,
+)
 from formation_control.controllers.stream import flow_direction
 from sim_world.lidar import BeamGeometry, cast
 
@@ -19,7 +30,14 @@ ANGLES = GEOM.angles_rad
 
 def scan_of(centre, radius, geom=GEOM):
     """Noiseless scan (1, 1, B) of one disc seen from the origin, heading +x."""
-    return cast(np.zeros((1, 1, 2)), np.zeros((1, 1)), np.array([[centre]], float), np.array([[radius]], float), 0.0, geom)
+    return cast(
+        np.zeros((1, 1, 2)),
+        np.zeros((1, 1)),
+        np.array([[centre]], float),
+        np.array([[radius]], float),
+        0.0,
+        geom,
+    )
 
 
 def test_front_beams_are_ordered_outward():
@@ -47,7 +65,9 @@ def test_lsq_circle_of_exact_points():
 
 
 @pytest.mark.parametrize("fit", ["lsq", "triangle"])
-@pytest.mark.parametrize("centre,radius", [((0.9, 0.45), 0.3), ((0.8, -0.5), 0.4), ((0.6, 0.35), 0.15)])
+@pytest.mark.parametrize(
+    "centre,radius", [((0.9, 0.45), 0.3), ((0.8, -0.5), 0.4), ((0.6, 0.35), 0.15)]
+)
 def test_cylinder_recovered_from_noiseless_scan(fit, centre, radius):
     p = AvoidanceParams(circle_fit=fit, detect_range_m=2.0)
     ranges = scan_of(centre, radius)
@@ -73,7 +93,9 @@ def test_obstacle_across_both_sides_goes_to_one_side():
 
 def test_foremost_interval_is_nearest_the_heading():
     centres = np.array([[[0.6, 0.25], [0.2, 0.6]]])
-    ranges = cast(np.zeros((1, 1, 2)), np.zeros((1, 1)), centres, np.array([[0.1, 0.1]]), 0.0, GEOM)
+    ranges = cast(
+        np.zeros((1, 1, 2)), np.zeros((1, 1)), centres, np.array([[0.1, 0.1]]), 0.0, GEOM
+    )
     iv = find_intervals(ranges, ANGLES, 2.0, 0)
     u_start = iv.u_rad[0, iv.start[0, 0, 0]]
     assert u_start < math.atan2(0.6, 0.2) - 0.2  # the obstacle near the heading, not the one abeam
@@ -111,7 +133,9 @@ def follow_streamline(start_xy, r, d_stop, dt=0.01, steps=4000):
 @pytest.mark.parametrize("r", [0.1, 0.3, 0.5])
 def test_robot_on_its_bounded_streamline_keeps_d_stop(r):
     d_stop = 0.4
-    c_bound = float(bound_value(np.array([r, r]), d_stop, 1.0)[1])  # RHS: pass on the left, psi > 0
+    c_bound = float(
+        bound_value(np.array([r, r]), d_stop, 1.0)[1]
+    )  # RHS: pass on the left, psi > 0
     # start 2 m upstream on the streamline psi = c_bound: solve y (1 - r^2 / (x^2 + y^2)) = c_bound for y
     x0 = -2.0
     ys = np.linspace(0.01, 2.0, 20001)
@@ -147,7 +171,11 @@ scan_values = st.one_of(st.just(np.inf), st.floats(0.0, 2.5))
 
 
 @settings(max_examples=300, deadline=None)
-@given(st.lists(scan_values, min_size=120, max_size=120), st.sampled_from(["lsq", "triangle"]), st.integers(0, 2))
+@given(
+    st.lists(scan_values, min_size=120, max_size=120),
+    st.sampled_from(["lsq", "triangle"]),
+    st.integers(0, 2),
+)
 def test_random_scans_never_give_nan_and_stay_consistent(values, fit, gap):
     p = AvoidanceParams(circle_fit=fit, gap_beams=gap)
     ranges = np.asarray(values, float)[None, None]
@@ -165,11 +193,20 @@ def test_random_scans_never_give_nan_and_stay_consistent(values, fit, gap):
         front = (np.abs(ANGLES) <= math.pi / 2 + 1e-9) & (np.abs(ANGLES) > 1e-9)
         lhs_hit = (ranges[0, 0, front & (ANGLES > 0)] < p.detect_range_m).any()
         rhs_hit = (ranges[0, 0, front & (ANGLES < 0)] < p.detect_range_m).any()
-        assert av.avoid[0, 0, 0] <= lhs_hit or av.avoid[0, 0, 0] <= rhs_hit  # a flag needs a return in front
+        assert (
+            av.avoid[0, 0, 0] <= lhs_hit or av.avoid[0, 0, 0] <= rhs_hit
+        )  # a flag needs a return in front
         if lhs_hit or rhs_hit:
             assert av.avoid.any()  # a return in front is never ignored by both sides
-        beams = [set(iv.order[k, iv.start[0, 0, k]: iv.end[0, 0, k] + 1]) if av.avoid[0, 0, k] else set() for k in (0, 1)]
-        assert not beams[0] & beams[1]  # an obstacle across the heading is avoided on one side only
+        beams = [
+            set(iv.order[k, iv.start[0, 0, k] : iv.end[0, 0, k] + 1])
+            if av.avoid[0, 0, k]
+            else set()
+            for k in (0, 1)
+        ]
+        assert (
+            not beams[0] & beams[1]
+        )  # an obstacle across the heading is avoided on one side only
 
 
 @pytest.mark.parametrize("case", ["all-miss", "all-hit", "one-ray", "two-rays", "collinear"])
@@ -194,7 +231,9 @@ def test_degenerate_scans(case):
         assert av.avoid.any()
         s = int(np.argmax(av.avoid[0, 0]))
         assert 0.0 < cyl.radius_m[0, 0, s] <= p.max_radius_m
-        assert np.hypot(*cyl.centre_m[0, 0, s]) > cyl.shortest_m[0, 0, s]  # centre behind the nearest point
+        assert (
+            np.hypot(*cyl.centre_m[0, 0, s]) > cyl.shortest_m[0, 0, s]
+        )  # centre behind the nearest point
     if case in ("one-ray", "two-rays"):
         assert not cyl.fitted.any()  # default cylinder
     assert np.all(np.isfinite(robot_stream_value(cyl, 1.0)))

@@ -35,7 +35,9 @@ def test_loop_paths_equal_reference(path, fit, gap, seed):
     iv, fast = path(GEOM.angles_rad, p)(ranges)
     assert np.array_equal(iv.valid, iv_ref.valid)
     v = iv.valid
-    assert np.array_equal(iv.start[v], iv_ref.start[v]) and np.array_equal(iv.end[v], iv_ref.end[v])
+    assert np.array_equal(iv.start[v], iv_ref.start[v]) and np.array_equal(
+        iv.end[v], iv_ref.end[v]
+    )
     assert np.array_equal(fast.fitted, ref.fitted)
     assert np.allclose(fast.centre_m, ref.centre_m, atol=1e-7)
     assert np.allclose(fast.radius_m, ref.radius_m, atol=1e-7)

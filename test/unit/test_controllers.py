@@ -1,4 +1,5 @@
 """The controllers that need no training: e from the neighbours, and the stream-controller's law."""
+
 from dataclasses import replace
 
 import numpy as np
@@ -36,7 +37,9 @@ def test_one_robot_view_gives_the_same_neighbour_estimate():
     world = world_with_offset([0.3, -0.6])
     m = world.measure()
     batch = neighbour_error(m, world.slots_m, world.formation_slots_m)[0, 2]
-    one = neighbour_error(type(m)(**{k: v[:, 2:3] for k, v in vars(m).items()}), world.slots_m[2:3], world.slots_m)
+    one = neighbour_error(
+        type(m)(**{k: v[:, 2:3] for k, v in vars(m).items()}), world.slots_m[2:3], world.slots_m
+    )
     assert one[0, 0] == pytest.approx(batch, abs=1e-12)
 
 
@@ -52,26 +55,40 @@ def test_unheard_navigator_error_comes_from_neighbours_then_dead_reckoning():
     m.in_range[0, 0, :] = False  # and no neighbour is heard: dead reckoning from the last estimate
     v0 = tracking.nav_velocity.estimate_mps[0, 0]
     own = m.speed_mps[0, 0] * np.array([np.cos(m.heading_rad[0, 0]), np.sin(m.heading_rad[0, 0])])
-    assert tracking.estimate_error(m)[0, 0] == pytest.approx(before + NOISELESS.dt_s * (own - v0), abs=1e-12)
+    assert tracking.estimate_error(m)[0, 0] == pytest.approx(
+        before + NOISELESS.dt_s * (own - v0), abs=1e-12
+    )
 
 
 def test_goal_frame_offset_bends_round_a_cylinder_on_the_side_the_robot_is_on():
     r = np.array([[0.3, 0.3]])
-    far, _ = goal_frame_offset(np.array([[[50.0, -5.0], [50.0, 5.0]]]), r, np.zeros((1, 1)), 0.4, 1.0, 1.0)
+    far, _ = goal_frame_offset(
+        np.array([[[50.0, -5.0], [50.0, 5.0]]]), r, np.zeros((1, 1)), 0.4, 1.0, 1.0
+    )
     assert far == pytest.approx(0.0, abs=1e-3)  # wide of c_bound, in an undisturbed flow
     # cylinder 1 m ahead on the goal line, just right of it: pass on the left (positive offset)
-    right, right_side = goal_frame_offset(np.array([[[1.0, -0.05], [1.0, -0.05]]]), r, np.zeros((1, 1)), 0.4, 1.0, 1.0)
-    left, left_side = goal_frame_offset(np.array([[[1.0, 0.05], [1.0, 0.05]]]), r, np.zeros((1, 1)), 0.4, 1.0, 1.0)
+    right, right_side = goal_frame_offset(
+        np.array([[[1.0, -0.05], [1.0, -0.05]]]), r, np.zeros((1, 1)), 0.4, 1.0, 1.0
+    )
+    left, left_side = goal_frame_offset(
+        np.array([[[1.0, 0.05], [1.0, 0.05]]]), r, np.zeros((1, 1)), 0.4, 1.0, 1.0
+    )
     assert (right > 0.1).all() and (left < -0.1).all()
     assert (right_side == 1).all() and (left_side == -1).all()
     assert right == pytest.approx(-left)
     # the same picture with the robot turned: the offset is relative to the goal, not the heading
     turn = 0.7
     c, s = np.cos(turn), np.sin(turn)
-    turned = np.array([[[c * 1.0 + s * 0.05, -s * 1.0 + c * 0.05]] * 2])  # the centre seen after turning by +0.7
-    assert goal_frame_offset(turned, r, np.full((1, 1), -turn), 0.4, 1.0, 1.0)[0] == pytest.approx(left)
+    turned = np.array(
+        [[[c * 1.0 + s * 0.05, -s * 1.0 + c * 0.05]] * 2]
+    )  # the centre seen after turning by +0.7
+    assert goal_frame_offset(turned, r, np.full((1, 1), -turn), 0.4, 1.0, 1.0)[0] == pytest.approx(
+        left
+    )
     # once the cylinder is behind, only the flow bends the heading (no push to c_bound)
-    behind, _ = goal_frame_offset(np.array([[[-1.0, 0.05], [-1.0, 0.05]]]), r, np.zeros((1, 1)), 0.4, 1.0, 1.0)
+    behind, _ = goal_frame_offset(
+        np.array([[[-1.0, 0.05], [-1.0, 0.05]]]), r, np.zeros((1, 1)), 0.4, 1.0, 1.0
+    )
     assert np.abs(behind).max() < 0.1
 
 
@@ -79,7 +96,12 @@ def test_stream_controller_gets_round_obstacles_that_tracking_hits():
     """Noiseless, the navigator driven straight, a disc 4 m ahead of follower 0, just off its way
     or dead on it (one world per case). Tracking runs into most; the stream controller touches
     none and is back near its slot at the end."""
-    cases = [(lat, r, v) for lat in (-0.2, -0.05, 0.0, 0.05, 0.2) for r in (0.1, 0.3, 0.5) for v in (0.2, 0.35)]
+    cases = [
+        (lat, r, v)
+        for lat in (-0.2, -0.05, 0.0, 0.05, 0.2)
+        for r in (0.1, 0.3, 0.5)
+        for v in (0.2, 0.35)
+    ]
     lat, r, v = (np.array(c) for c in zip(*cases))
     params = replace(NOISELESS, obstacles_min=1, obstacles_max=1)
     results = {}
@@ -88,7 +110,9 @@ def test_stream_controller_gets_round_obstacles_that_tracking_hits():
         nav = world.nav_state.copy()
         nav[:, 2], nav[:, 3:] = v, 0.0  # straight along +x at v
         world.state[..., 3] = 0.0
-        world.obs_centre_m[:, 0] = world.state[:, 0, :2] + np.stack([np.full_like(lat, 4.0), lat], axis=-1)
+        world.obs_centre_m[:, 0] = world.state[:, 0, :2] + np.stack(
+            [np.full_like(lat, 4.0), lat], axis=-1
+        )
         world.obs_radius_m[:, 0] = r
         controller = controller_factory(name, params)(world)
         controller.reset()

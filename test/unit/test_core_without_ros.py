@@ -1,17 +1,28 @@
 """The numeric core must import with rclpy (and every ROS message package) unavailable; the
 deployment path (observer + ONNX policy) and the training environment also without torch."""
+
 import pkgutil
 import subprocess
 import sys
 
 import sim_world
 
-BLOCK = ("import sys\nfor m in ('rclpy', 'sensor_msgs', 'geometry_msgs', 'nav_msgs', 'std_msgs', 'rosbags', 'torch'):\n"
-         "    sys.modules[m] = None\n")
-CORE = ["formation_control.controllers.tracking", "formation_control.controllers.stream",
-        "formation_control.controllers.apf", "formation_control.avoidance.observation",
-        "formation_control.avoidance.costs", "formation_control.policy.observer", "formation_control.policy.onnx_policy",
-        "formation_control.policy.controller", "formation_control.methods", "formation_control.training.env"]
+BLOCK = (
+    "import sys\nfor m in ('rclpy', 'sensor_msgs', 'geometry_msgs', 'nav_msgs', 'std_msgs', 'rosbags', 'torch'):\n"
+    "    sys.modules[m] = None\n"
+)
+CORE = [
+    "formation_control.controllers.tracking",
+    "formation_control.controllers.stream",
+    "formation_control.controllers.apf",
+    "formation_control.avoidance.observation",
+    "formation_control.avoidance.costs",
+    "formation_control.policy.observer",
+    "formation_control.policy.onnx_policy",
+    "formation_control.policy.controller",
+    "formation_control.methods",
+    "formation_control.training.env",
+]
 
 
 def test_core_imports_without_ros_or_torch():
@@ -28,7 +39,8 @@ def test_shipped_policy_runs_without_torch():
         "from sim_world.params import WorldParams\n"
         "p = WorldParams()\n"
         "m, _ = run_episodes(p, controller_factory('ddpg-stream', p), [0], 10)\n"
-        "assert m.result()['tracking_error_m'] >= 0\n")
+        "assert m.result()['tracking_error_m'] >= 0\n"
+    )
     subprocess.run([sys.executable, "-c", code], check=True)
 
 
@@ -48,5 +60,6 @@ def test_one_robot_controller_never_loads_numba():
         "    m = Measurements(scan, np.zeros((1, 1)), np.zeros((1, 1)), np.zeros((1, 1)), np.array([[[5.0, np.nan]]]),\n"
         "                     np.zeros((1, 1, 2)), np.array([[[True, False]]]), np.array([[np.pi]]), np.array([[True]]))\n"
         "    assert np.all(np.isfinite(c.act(m)))\n"
-        "assert 'numba' not in sys.modules, 'numba was imported'\n")
+        "assert 'numba' not in sys.modules, 'numba was imported'\n"
+    )
     subprocess.run([sys.executable, "-c", code], check=True)

@@ -11,7 +11,9 @@ from sim_world.world import World
 def test_straight_line():
     s = np.array([1.0, 2.0, 0.4, 0.3, 0.0])
     out = unicycle_step(s, np.zeros(2), 0.1)
-    assert out[:2] == pytest.approx([1.0 + 0.04 * math.cos(0.3), 2.0 + 0.04 * math.sin(0.3)], abs=1e-15)
+    assert out[:2] == pytest.approx(
+        [1.0 + 0.04 * math.cos(0.3), 2.0 + 0.04 * math.sin(0.3)], abs=1e-15
+    )
 
 
 def test_constant_omega_arc_matches_closed_form():

@@ -1,5 +1,6 @@
 """launch/formation.launch.py without a ROS install: the launch packages are replaced by
 recording stand-ins, so the file's own logic (nodes, namespaces, parameter files) is checked."""
+
 from __future__ import annotations
 
 import importlib.util
@@ -39,7 +40,9 @@ def launch_module(monkeypatch):
     }
     for name, attrs in stubs.items():
         monkeypatch.setitem(sys.modules, name, types.SimpleNamespace(**attrs))
-    spec = importlib.util.spec_from_file_location("formation_launch", ROOT / "launch" / "formation.launch.py")
+    spec = importlib.util.spec_from_file_location(
+        "formation_launch", ROOT / "launch" / "formation.launch.py"
+    )
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
     return module
@@ -47,9 +50,15 @@ def launch_module(monkeypatch):
 
 def test_launch_starts_one_controller_per_follower_with_the_params_files(launch_module):
     description = launch_module.generate_launch_description()
-    declared = {a.args[0]: a.kwargs["default_value"] for a in description.args[0] if a.kwargs.get("default_value")}
+    declared = {
+        a.args[0]: a.kwargs["default_value"]
+        for a in description.args[0]
+        if a.kwargs.get("default_value")
+    }
     assert declared == {"followers": "4", "seed": "0", "steps": "0", "controller": "ddpg-stream"}
-    nodes = launch_module.nodes({"followers": "3", "seed": "5", "steps": "100", "controller": "stream-controller"})
+    nodes = launch_module.nodes(
+        {"followers": "3", "seed": "5", "steps": "100", "controller": "stream-controller"}
+    )
     executables = [n.kwargs["executable"] for n in nodes]
     assert executables == ["sim_world", "navigator"] + ["follower_controller"] * 3
     setup = (ROOT / "setup.py").read_text()

@@ -26,11 +26,14 @@ def test_vectorised_equals_per_ray_loop(seed):
     assert np.isfinite(fast).any()
 
 
-@pytest.mark.parametrize("geom", [
-    BeamGeometry(360, -math.pi, math.radians(1.0), 0.05, 3.0),
-    BeamGeometry(91, -math.pi / 2, math.radians(2.0), 0.0, 2.0),
-    BeamGeometry(7, 2.5, 0.5, 0.0, 2.0),  # wraps past +pi
-])
+@pytest.mark.parametrize(
+    "geom",
+    [
+        BeamGeometry(360, -math.pi, math.radians(1.0), 0.05, 3.0),
+        BeamGeometry(91, -math.pi / 2, math.radians(2.0), 0.0, 2.0),
+        BeamGeometry(7, 2.5, 0.5, 0.0, 2.0),  # wraps past +pi
+    ],
+)
 def test_other_beam_geometries_match_the_loop(geom):
     args = random_world(np.random.default_rng(42))
     fast, slow = cast(*args, 0.0707, geom), cast_reference(*args, 0.0707, geom)
@@ -58,7 +61,9 @@ def test_other_robots_are_seen_but_not_self():
     assert r[0, 0, 60] == pytest.approx(1.0 - 0.0707)
     assert r[0, 1, 0] == pytest.approx(1.0 - 0.0707)  # robot 1 looks back at robot 0
     half_deg = math.degrees(math.asin(0.0707 / 1.0))
-    assert set(np.flatnonzero(np.isfinite(r[0, 0]))) == {b for b in range(120) if abs(b - 60) * 3.0 <= half_deg}
+    assert set(np.flatnonzero(np.isfinite(r[0, 0]))) == {
+        b for b in range(120) if abs(b - 60) * 3.0 <= half_deg
+    }
 
 
 def test_heading_rotates_the_scan():
@@ -71,7 +76,12 @@ def test_heading_rotates_the_scan():
 def test_returns_beyond_range_become_no_return():
     true = np.array([0.5, 1.9, np.inf, 1.95])
     noisy = finalize_returns(true, np.array([-0.6, 0.2, 0.1, -0.1]), GEOM)
-    assert noisy[0] == 0.0 and np.isinf(noisy[1]) and np.isinf(noisy[2]) and noisy[3] == pytest.approx(1.85)
+    assert (
+        noisy[0] == 0.0
+        and np.isinf(noisy[1])
+        and np.isinf(noisy[2])
+        and noisy[3] == pytest.approx(1.85)
+    )
 
 
 def test_pooled_noise_equals_finalize_returns():
@@ -91,4 +101,6 @@ def test_pooled_noise_equals_finalize_returns():
         noise[w][hits] = 0.2 * draws[w, : hits.sum()]
         assert pool.cursor[w] == hits.sum()
     assert np.array_equal(np.isinf(noisy), np.isinf(finalize_returns(true, noise, GEOM)))
-    assert np.allclose(noisy[np.isfinite(noisy)], finalize_returns(true, noise, GEOM)[np.isfinite(noisy)])
+    assert np.allclose(
+        noisy[np.isfinite(noisy)], finalize_returns(true, noise, GEOM)[np.isfinite(noisy)]
+    )

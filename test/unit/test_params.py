@@ -3,7 +3,12 @@ from pathlib import Path
 import pytest
 import yaml
 
-from formation_control.node_params import ControllerNodeParams, NavigatorNodeParams, RecorderNodeParams, SimNodeParams
+from formation_control.node_params import (
+    ControllerNodeParams,
+    NavigatorNodeParams,
+    RecorderNodeParams,
+    SimNodeParams,
+)
 from sim_world.params import WorldParams, field_names, from_mapping, param_specs
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -28,7 +33,10 @@ def test_yaml_values_are_the_defaults():
     assert from_mapping(WorldParams, world) == WorldParams()
     sim = {k: v for k, v in yaml_section("sim_world").items() if k in field_names(SimNodeParams)}
     assert from_mapping(SimNodeParams, sim) == SimNodeParams()
-    assert from_mapping(ControllerNodeParams, yaml_section("follower_controller")) == ControllerNodeParams()
+    assert (
+        from_mapping(ControllerNodeParams, yaml_section("follower_controller"))
+        == ControllerNodeParams()
+    )
     assert from_mapping(NavigatorNodeParams, yaml_section("navigator")) == NavigatorNodeParams()
     assert from_mapping(RecorderNodeParams, yaml_section("trial_recorder")) == RecorderNodeParams()
 
@@ -57,15 +65,22 @@ def test_slot_count_must_match_followers():
 def test_controller_needs_a_slot_for_its_robot_index():
     with pytest.raises(ValueError, match="robot_index 4 has no entry in slot_angles_deg"):
         ControllerNodeParams(robot_index=4)
-    assert ControllerNodeParams(robot_index=2, slot_angles_deg=(0.0, 120.0, 240.0)).slot_angles_deg[2] == 240.0
+    assert (
+        ControllerNodeParams(robot_index=2, slot_angles_deg=(0.0, 120.0, 240.0)).slot_angles_deg[2]
+        == 240.0
+    )
 
 
 def test_docs_list_every_parameter():
     """docs/INTERFACES.md and docs/TRAINING.md carry the tables docs/make_parameter_tables.py generates today."""
     import importlib.util
 
-    spec = importlib.util.spec_from_file_location("tables", ROOT / "docs" / "make_parameter_tables.py")
+    spec = importlib.util.spec_from_file_location(
+        "tables", ROOT / "docs" / "make_parameter_tables.py"
+    )
     tables = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(tables)
     for name, make in tables.TABLES.items():
-        assert make() in (ROOT / "docs" / name).read_text(), f"{name}: run python docs/make_parameter_tables.py"
+        assert make() in (ROOT / "docs" / name).read_text(), (
+            f"{name}: run python docs/make_parameter_tables.py"
+        )

@@ -1,7 +1,14 @@
 """Named world profiles (the robustness protocol's cells) and the protocol's bookkeeping."""
+
 import pytest
 
-from formation_control.profiles import DENSITIES, NOISE_PROFILES, cell_params, parse_cell, with_profile
+from formation_control.profiles import (
+    DENSITIES,
+    NOISE_PROFILES,
+    cell_params,
+    parse_cell,
+    with_profile,
+)
 from formation_control.robustness import ROBUSTNESS_CELLS, robustness_targets, splice_section
 from sim_world.params import WorldParams
 
@@ -27,22 +34,44 @@ def test_bad_cells_are_one_line_errors(bad):
 
 def test_targets_read_from_the_cells():
     def cell(te_ours, cr_ours, free_ours, te_floor, cr_floor):
-        return {"methods": {"ddpg-stream": {"tracking_error_m": te_ours, "collision_rate_pct": cr_ours,
-                                            "collision_free_episodes_pct": free_ours},
-                            "stream-controller": {"tracking_error_m": te_floor, "collision_rate_pct": cr_floor,
-                                                  "collision_free_episodes_pct": 100.0}}}
-    report = {"cells": {"noiseless/paper": cell(0.30, 0.0, 98.0, 0.29, 0.0), "paper/dense": cell(1.2, 0.9, 0.0, 1.1, 0.8)}}
+        return {
+            "methods": {
+                "ddpg-stream": {
+                    "tracking_error_m": te_ours,
+                    "collision_rate_pct": cr_ours,
+                    "collision_free_episodes_pct": free_ours,
+                },
+                "stream-controller": {
+                    "tracking_error_m": te_floor,
+                    "collision_rate_pct": cr_floor,
+                    "collision_free_episodes_pct": 100.0,
+                },
+            }
+        }
+
+    report = {
+        "cells": {
+            "noiseless/paper": cell(0.30, 0.0, 98.0, 0.29, 0.0),
+            "paper/dense": cell(1.2, 0.9, 0.0, 1.1, 0.8),
+        }
+    }
     checks = dict(robustness_targets(report))
     assert checks["noiseless/paper: collision rate <= `stream-controller`'s (0.0000 vs 0.0000 %)"]
-    assert checks["noiseless/paper: tracking error <= 1.05 x `stream-controller`'s (0.3000 vs 0.3045 m)"]
+    assert checks[
+        "noiseless/paper: tracking error <= 1.05 x `stream-controller`'s (0.3000 vs 0.3045 m)"
+    ]
     assert checks["noiseless/paper: collision-free episodes >= 98 % (98.0 %)"]
     assert checks["noiseless/paper: tracking error <= 0.35 m (0.3000 m)"]
     assert not checks["paper/dense: collision rate <= `stream-controller`'s (0.9000 vs 0.8000 %)"]
 
 
 def test_section_is_replaced_not_duplicated():
-    text = splice_section("# Results\n\ntable\n", ["<!-- robustness protocol: begin -->", "one",
-                                                   "<!-- robustness protocol: end -->"])
-    again = splice_section(text, ["<!-- robustness protocol: begin -->", "two", "<!-- robustness protocol: end -->"])
+    text = splice_section(
+        "# Results\n\ntable\n",
+        ["<!-- robustness protocol: begin -->", "one", "<!-- robustness protocol: end -->"],
+    )
+    again = splice_section(
+        text, ["<!-- robustness protocol: begin -->", "two", "<!-- robustness protocol: end -->"]
+    )
     assert again.count("robustness protocol: begin") == 1 and "two" in again and "one" not in again
     assert again.startswith("# Results\n\ntable\n")

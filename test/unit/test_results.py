@@ -1,4 +1,5 @@
 """docs/RESULTS.md's target lines are read from the table, met or not."""
+
 from formation_control.results import target_lines
 
 
@@ -7,11 +8,16 @@ def row(tracking_m: float, collision_pct: float) -> dict[str, float]:
 
 
 def test_targets_are_marked_from_the_table():
-    lines = target_lines({"stream-controller": row(1.30, 1.2), "ddpg-stream": row(1.10, 0.9),
-                          "ddpg-apf-risk": row(1.6, 0.5)})
+    lines = target_lines(
+        {
+            "stream-controller": row(1.30, 1.2),
+            "ddpg-stream": row(1.10, 0.9),
+            "ddpg-apf-risk": row(1.6, 0.5),
+        }
+    )
     text = "\n".join(lines)
     assert "## Targets for `stream-controller`" in text and "## Targets for `ddpg-stream`" in text
-    floor = lines[lines.index("## Targets for `stream-controller`"):]
+    floor = lines[lines.index("## Targets for `stream-controller`") :]
     assert "- met: tracking error <= 1.3358 m (paper)" in floor
     assert "- NOT met: collision rate <= 0.93 % (paper)" in floor
     assert "- met: beats `stream-controller` on tracking error (1.1000 vs 1.3000 m)" in lines
@@ -25,15 +31,24 @@ def test_targets_are_marked_from_the_table():
 def test_seed_spread_says_whether_the_stream_advantage_holds():
     from formation_control.results import seed_lines
 
-    table = {"ddpg-stream": row(1.0, 0.30), "models/seeds/stream-seed1": row(1.1, 0.35),
-             "models/seeds/stream-seed2": row(1.2, 0.32),
-             "ddpg-apf-risk": row(1.5, 0.40), "models/seeds/apf-risk-seed1": row(1.05, 0.50),
-             "ddpg-apf-stop": row(1.6, 0.33), "models/seeds/apf-stop-seed1": row(1.7, 0.60),
-             "stream-controller": row(1.2, 0.5)}
+    table = {
+        "ddpg-stream": row(1.0, 0.30),
+        "models/seeds/stream-seed1": row(1.1, 0.35),
+        "models/seeds/stream-seed2": row(1.2, 0.32),
+        "ddpg-apf-risk": row(1.5, 0.40),
+        "models/seeds/apf-risk-seed1": row(1.05, 0.50),
+        "ddpg-apf-stop": row(1.6, 0.33),
+        "models/seeds/apf-stop-seed1": row(1.7, 0.60),
+        "stream-controller": row(1.2, 0.5),
+    }
     text = "\n".join(seed_lines(table))
     assert "| stream | 3 | 1.1000 +/- 0.1000 | 1.0000-1.2000 |" in text
-    assert ("- collision rate: every stream seed is below every seed of `apf-risk`; not beyond the spread "
-            "against `apf-stop`.") in text
-    assert "- tracking error: every stream seed is below every seed of `apf-stop`; not beyond the spread against " \
-           "`apf-risk`." in text
+    assert (
+        "- collision rate: every stream seed is below every seed of `apf-risk`; not beyond the spread "
+        "against `apf-stop`."
+    ) in text
+    assert (
+        "- tracking error: every stream seed is below every seed of `apf-stop`; not beyond the spread against "
+        "`apf-risk`." in text
+    )
     assert seed_lines({"ddpg-stream": row(1.0, 0.3)}) == []

@@ -14,7 +14,9 @@ def test_initial_obstacles_follow_the_rules(seed):
     radii = world.obs_radius_m[0]
     present = radii > 0
     assert P.obstacles_min <= present.sum() <= P.obstacles_max
-    assert np.all((radii[present] >= P.obstacle_radius_min_m) & (radii[present] <= P.obstacle_radius_max_m))
+    assert np.all(
+        (radii[present] >= P.obstacle_radius_min_m) & (radii[present] <= P.obstacle_radius_max_m)
+    )
     off = np.abs(world.obs_centre_m[0, present] - world.nav_state[0, :2])
     assert np.all(off <= P.area_half_width_m)
     slots = world.slots_m + world.nav_state[0, :2]

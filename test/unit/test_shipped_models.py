@@ -1,5 +1,6 @@
 """The four shipped policies load through ONNX Runtime, fit the code's observation layout, and
 were trained by one recipe (only the avoidance cost differs); so were the other seeds."""
+
 import json
 
 import numpy as np
@@ -20,12 +21,16 @@ def test_shipped_model_matches_the_code(cost):
     obs = config["observation"]
     assert obs["layout_version"] == OBS_LAYOUT_VERSION
     assert obs["base"] == "stream-controller"  # the robust recipe's residual policy
-    assert obs["width"] == obs_width(N_NEIGHBOURS, base=True) and obs["n_neighbours"] == N_NEIGHBOURS
+    assert (
+        obs["width"] == obs_width(N_NEIGHBOURS, base=True) and obs["n_neighbours"] == N_NEIGHBOURS
+    )
     assert [tuple(b) for b in obs["blocks"]] == obs_layout(N_NEIGHBOURS, base=True)
     assert config["training"]["ddpg"]["env"]["cost"] == cost
     assert config["command"].startswith(f"formation-control train --cost {cost} --seed 0 ")
     p = WorldParams()
-    out = OnnxPolicy(model, p.a_max_mps2, p.beta_max_radps2)(np.zeros((3, obs["width"]), np.float32))
+    out = OnnxPolicy(model, p.a_max_mps2, p.beta_max_radps2)(
+        np.zeros((3, obs["width"]), np.float32)
+    )
     assert out.shape == (3, 2) and np.all(np.isfinite(out))
     size = sum(f.stat().st_size for f in model.iterdir() if f.is_file())
     assert size < 5 * 2**20, f"{model} holds {size / 2**20:.1f} MB"
@@ -49,5 +54,13 @@ def test_every_shipped_policy_and_seed_has_the_same_recipe():
     for model in seeds:
         config = json.loads((model / "policy.json").read_text())
         cost, seed = model.name.rsplit("-seed", 1)
-        assert config["training"]["ddpg"]["seed"] == int(seed) and config["training"]["ddpg"]["env"]["cost"] == cost
-        assert {f.name for f in model.iterdir()} == {"actor.onnx", "policy.json", "config.json", "log.csv"}
+        assert (
+            config["training"]["ddpg"]["seed"] == int(seed)
+            and config["training"]["ddpg"]["env"]["cost"] == cost
+        )
+        assert {f.name for f in model.iterdir()} == {
+            "actor.onnx",
+            "policy.json",
+            "config.json",
+            "log.csv",
+        }

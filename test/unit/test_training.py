@@ -1,4 +1,5 @@
 """The trainer: ONNX == torch, a smoke run writes every artifact, determinism, the env's API."""
+
 from __future__ import annotations
 
 import csv
@@ -12,9 +13,9 @@ import torch
 from formation_control.avoidance.observation import obs_width
 from formation_control.methods import controller_factory
 from formation_control.policy.onnx_policy import ModelError, OnnxPolicy
+from formation_control.profiles import DENSITIES, NOISE_PROFILES
 from formation_control.rollout import run_episodes
 from formation_control.training.buffer import ReplayBuffer
-from formation_control.profiles import DENSITIES, NOISE_PROFILES
 from formation_control.training.config import DDPGConfig, recipe
 from formation_control.training.env import EnvParams, FormationVecEnv, train_world_seeds
 from formation_control.training.export import export_policy
@@ -25,9 +26,18 @@ from sim_world.params import WorldParams
 
 WIDTH = obs_width(3)  # a plain actor's observation
 RESIDUAL_WIDTH = obs_width(3, base=True)  # the default (robust) recipe's
-TINY = DDPGConfig(total_env_steps=120, learning_starts=20, actor_starts=20, batch_size=64, buffer_size=5000,
-                  env=EnvParams(n_worlds=2, episode_steps=40), checkpoint_every_episodes=1, val_every_episodes=1,
-                  val_worlds=2, val_steps=30)
+TINY = DDPGConfig(
+    total_env_steps=120,
+    learning_starts=20,
+    actor_starts=20,
+    batch_size=64,
+    buffer_size=5000,
+    env=EnvParams(n_worlds=2, episode_steps=40),
+    checkpoint_every_episodes=1,
+    val_every_episodes=1,
+    val_worlds=2,
+    val_steps=30,
+)
 
 
 @pytest.mark.parametrize("head", ["softmax", "tanh"])
@@ -55,10 +65,14 @@ def test_smoke_training_writes_every_artifact(tmp_path):
     config = json.loads((tmp_path / "policy.json").read_text())
     selected = config["training"]["selected"]
     assert selected["val_score"] == max(val) and selected["episode"] == 1 + val.index(max(val))
-    assert config["training"]["reference_validation"]["val_score"] == -1.0  # the untrained actor, its own unit
+    assert (
+        config["training"]["reference_validation"]["val_score"] == -1.0
+    )  # the untrained actor, its own unit
     assert config["command"] == "pytest smoke" and config["training"]["ddpg"]["batch_size"] == 64
     # the exported policy runs as an evaluation method, through ONNX Runtime
-    metrics, _ = run_episodes(WorldParams(), controller_factory(str(tmp_path), WorldParams()), [0], 20)
+    metrics, _ = run_episodes(
+        WorldParams(), controller_factory(str(tmp_path), WorldParams()), [0], 20
+    )
     assert np.isfinite(metrics.result()["tracking_error_m"])
 
 
@@ -73,8 +87,9 @@ def test_same_seed_same_first_updates(tmp_path):
         for key in a[net]:
             assert torch.equal(a[net][key], b[net][key]), (net, key)
     assert not torch.equal(a["actor"]["net.0.weight"], c["actor"]["net.0.weight"])
-    assert (tmp_path / "a" / "log.csv").read_text().splitlines()[1].split(",")[7:] == \
-        (tmp_path / "b" / "log.csv").read_text().splitlines()[1].split(",")[7:]
+    assert (tmp_path / "a" / "log.csv").read_text().splitlines()[1].split(",")[7:] == (
+        tmp_path / "b" / "log.csv"
+    ).read_text().splitlines()[1].split(",")[7:]
 
 
 def test_env_truncates_and_bootstraps_from_the_final_observation():
@@ -100,7 +115,10 @@ def test_training_starts_off_the_slots_within_the_jitter_and_validation_at_them(
         if validation:
             assert np.allclose(off_m, 0.0) and np.allclose(heading_off, 0.0)
         else:
-            assert off_m.max() <= env_params.start_jitter_m and off_m.max() > 0.5 * env_params.start_jitter_m
+            assert (
+                off_m.max() <= env_params.start_jitter_m
+                and off_m.max() > 0.5 * env_params.start_jitter_m
+            )
             assert heading_off.max() <= np.radians(env_params.start_heading_jitter_deg) + 1e-12
             assert heading_off.max() > 0.5 * np.radians(env_params.start_heading_jitter_deg)
 
@@ -116,6 +134,7 @@ def test_same_seed_same_environment():
         env.reset()
         act = np.random.default_rng(0).uniform(-0.3, 0.3, (30, 2, 4, 2))
         return np.stack([env.step(a)[0] for a in act])
+
     assert np.array_equal(run(4), run(4))
     assert not np.array_equal(run(4), run(5))
 
@@ -123,7 +142,13 @@ def test_same_seed_same_environment():
 def test_replay_buffer_wraps_around():
     buf = ReplayBuffer(5, 3, 2)
     for k in range(3):
-        buf.add(np.full((2, 3), k, np.float32), np.zeros((2, 2)), np.full(2, k), np.zeros((2, 3)), np.zeros(2))
+        buf.add(
+            np.full((2, 3), k, np.float32),
+            np.zeros((2, 2)),
+            np.full(2, k),
+            np.zeros((2, 3)),
+            np.zeros(2),
+        )
     assert len(buf) == 5 and buf.pos == 1
     assert sorted(buf.reward.tolist()) == [0, 1, 1, 2, 2]
     o, a, r, o2, d = buf.sample(np.random.default_rng(0), 7)
@@ -139,7 +164,9 @@ def test_pettingzoo_parallel_api():
 
 
 def test_mismatched_model_is_refused(tmp_path):
-    export_policy(Actor(WIDTH, (8,), "tanh"), WorldParams(), tmp_path, {}, "test", np.random.default_rng(0))
+    export_policy(
+        Actor(WIDTH, (8,), "tanh"), WorldParams(), tmp_path, {}, "test", np.random.default_rng(0)
+    )
     with pytest.raises(ModelError, match="a_max_mps2"):
         OnnxPolicy(tmp_path, 1.0, WorldParams().beta_max_radps2)
     config = json.loads((tmp_path / "policy.json").read_text())
@@ -157,11 +184,16 @@ def test_residual_actor_starts_as_its_base_controller(tmp_path):
     diff = export_policy(actor, WorldParams(), tmp_path, {}, "test", np.random.default_rng(0))
     assert diff < 1e-5
     config = json.loads((tmp_path / "policy.json").read_text())
-    assert config["observation"]["base"] == "stream-controller" and config["observation"]["width"] == RESIDUAL_WIDTH
+    assert (
+        config["observation"]["base"] == "stream-controller"
+        and config["observation"]["width"] == RESIDUAL_WIDTH
+    )
     params = WorldParams(noise_scale=0.0, lidar_noise_std_m=0.0)
     ours, _ = run_episodes(params, controller_factory(str(tmp_path), params), [3, 4], 150)
     base, _ = run_episodes(params, controller_factory("stream-controller", params), [3, 4], 150)
-    assert ours.result() == pytest.approx(base.result(), rel=1e-6)  # the ONNX graph computes in float32
+    assert ours.result() == pytest.approx(
+        base.result(), rel=1e-6
+    )  # the ONNX graph computes in float32
     with pytest.raises(ValueError, match="tanh"):
         Actor(RESIDUAL_WIDTH, (8,), "softmax", residual_scale=0.5)
 
@@ -198,9 +230,12 @@ def test_randomised_profiles_follow_the_seed():
             env.reset()
             out.append((env.profile, env.world.params.noise_scale, env.world.params.obstacles_max))
         return out
+
     a = profiles(0)
     assert a == profiles(0) and a != profiles(1)
-    assert {p for p, _, _ in a} >= {("paper", "dense"), ("noiseless", "paper")} or len({p for p, _, _ in a}) >= 4
+    assert {p for p, _, _ in a} >= {("paper", "dense"), ("noiseless", "paper")} or len(
+        {p for p, _, _ in a}
+    ) >= 4
     for (noise, density), scale, o_max in a:
         assert scale == NOISE_PROFILES[noise][0] and o_max == DENSITIES[density][1]
 
@@ -216,5 +251,7 @@ def test_contact_cost_is_charged():
     _, r, _, _, info = env.step(act)
     _, r_free, _, _, _ = free.step(act)
     assert info["contact"][0, 0]
-    assert r[0, 0] == pytest.approx(r_free[0, 0] - env_params.reward_scale * env_params.contact_cost)
+    assert r[0, 0] == pytest.approx(
+        r_free[0, 0] - env_params.reward_scale * env_params.contact_cost
+    )
     assert r[1, 1] == pytest.approx(r_free[1, 1])

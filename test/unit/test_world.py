@@ -10,7 +10,9 @@ P = WorldParams()
 
 
 def rollout_arrays(seeds, steps=60, params=P):
-    _, rec = run_episodes(params, lambda w: TrackingController(params, w.slots_m), seeds, steps, record_world=0)
+    _, rec = run_episodes(
+        params, lambda w: TrackingController(params, w.slots_m), seeds, steps, record_world=0
+    )
     return rec.arrays()
 
 
@@ -21,7 +23,9 @@ def test_same_seed_same_run():
 
 
 def test_different_seeds_differ():
-    assert not np.array_equal(rollout_arrays([7])["followers_m"], rollout_arrays([8])["followers_m"])
+    assert not np.array_equal(
+        rollout_arrays([7])["followers_m"], rollout_arrays([8])["followers_m"]
+    )
 
 
 def test_a_world_is_the_same_alone_or_in_a_batch():
@@ -37,7 +41,9 @@ def test_measurements_shapes_and_relative_position():
     F = P.n_followers
     assert m.scan_m.shape == (2, F, P.lidar_n_beams)
     assert m.range_m.shape == (2, F, F + 1) and m.in_range.shape == (2, F, F + 1)
-    assert np.allclose(m.relative_to_navigator() - world.slots_m, world.tracking_error(), atol=1e-12)
+    assert np.allclose(
+        m.relative_to_navigator() - world.slots_m, world.tracking_error(), atol=1e-12
+    )
     assert not m.in_range[:, np.arange(F), np.arange(F) + 1].any()  # own entries
 
 
@@ -45,7 +51,13 @@ def test_connection_zone_cuts_off_sensing():
     world = World(WorldParams(noise_scale=0.0, connection_zone_m=3.0), [0])
     m = world.measure()
     assert m.broadcast_valid.all()  # 2.1 m from the navigator
-    assert m.in_range[0, 0].tolist() == [True, False, True, False, True]  # neighbours at 2.97 m in, 4.2 m out
+    assert m.in_range[0, 0].tolist() == [
+        True,
+        False,
+        True,
+        False,
+        True,
+    ]  # neighbours at 2.97 m in, 4.2 m out
     assert np.isnan(m.relative_to_navigator()).sum() == 0
     far = World(WorldParams(noise_scale=0.0, connection_zone_m=2.0), [0]).measure()
     assert not far.broadcast_valid.any() and np.isnan(far.relative_to_navigator()).all()
