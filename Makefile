@@ -5,7 +5,7 @@ BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 DEMO_OUT ?= runs/demo
 
-.PHONY: venv demo test test-unit test-integration bench models seeds clean
+.PHONY: venv demo test lint test-unit test-integration bench models seeds clean
 
 venv: $(STAMP)
 
@@ -19,7 +19,11 @@ demo: venv
 	rm -rf $(DEMO_OUT)
 	$(BIN)/formation-control demo --followers 4 --steps 1000 --seed 0 --out $(DEMO_OUT)
 
-test: test-unit test-integration
+test: lint test-unit test-integration
+
+lint: venv
+	$(BIN)/ruff check .
+	$(BIN)/ruff format --check .
 
 test-unit: venv
 	$(BIN)/pytest -q test/unit

@@ -1,4 +1,5 @@
-"""formation_control: installs with ``pip install -e .`` (venv) or ``colcon build`` (ROS 2 workspace).
+"""formation_control: installs with ``pip install -e .`` (venv) or ``colcon build`` (ROS 2
+workspace).
 
 The ROS 2 wheels are an extra (``.[ros]``) so that a colcon build against a system ROS install
 never pulls a second rclpy from PyPI.

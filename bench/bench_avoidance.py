@@ -49,7 +49,8 @@ def main(n_worlds: int = 512, steps: int = 100) -> None:
     print(f"{n_worlds} worlds x {params.n_followers} followers")
     print(f"world step + measurement   {1e3 * t_world:8.2f} ms/step")
     print(
-        f"avoidance + observation    {1e3 * t_av:8.2f} ms/step  ({t_av / t_world:.2f} x the world step)"
+        f"avoidance + observation    {1e3 * t_av:8.2f} ms/step  "
+        f"({t_av / t_world:.2f} x the world step)"
     )
 
 

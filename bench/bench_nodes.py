@@ -83,7 +83,8 @@ def latency_s(controller: str, seconds: float) -> np.ndarray:
 
 
 def node_rss_mb(stop: threading.Event, peak: dict[str, float]) -> None:
-    """Sample VmRSS of every formation_control node process until ``stop``; keep each one's peak."""
+    """Sample VmRSS of every formation_control node process until ``stop``; keep each one's
+    peak."""
     while not stop.is_set():
         for pid in os.listdir("/proc"):
             if not pid.isdigit():
@@ -125,7 +126,10 @@ def lockstep_rate(followers: int, steps: int, controller: str) -> tuple[float, d
 
 
 def pct(x: np.ndarray) -> str:
-    return f"p50 {1e3 * np.percentile(x, 50):7.3f} ms   p99 {1e3 * np.percentile(x, 99):7.3f} ms   (n = {len(x)})"
+    return (
+        f"p50 {1e3 * np.percentile(x, 50):7.3f} ms   "
+        f"p99 {1e3 * np.percentile(x, 99):7.3f} ms   (n = {len(x)})"
+    )
 
 
 def main() -> None:
@@ -143,7 +147,8 @@ def main() -> None:
     print(f"{datetime.now():%Y-%m-%d %H:%M}, {os.cpu_count()} cores, controller {args.controller}")
     compute = compute_times_s(args.controller, 2000, "python")
     print(
-        f"controller compute per step      {pct(compute)}   (avoidance_backend python, the default)"
+        f"controller compute per step      {pct(compute)}   "
+        "(avoidance_backend python, the default)"
     )
     compute_numpy = compute_times_s(args.controller, 2000, "numpy")
     print(f"                                 {pct(compute_numpy)}   (avoidance_backend numpy)")
@@ -151,7 +156,8 @@ def main() -> None:
     print(f"                                 {pct(compute_numba)}   (avoidance_backend numba)")
     compute_cold = compute_times_s(args.controller, 300, "python", gap_s=0.05)
     print(
-        f"  with 50 ms between steps       {pct(compute_cold)}   (python; as in a 20 Hz node: cold caches)"
+        f"  with 50 ms between steps       {pct(compute_cold)}   "
+        "(python; as in a 20 Hz node: cold caches)"
     )
     lat = latency_s(args.controller, 60.0)  # ~1200 commands: 12 above the p99
     print(f"scan -> cmd through DDS          {pct(lat)}")

@@ -78,8 +78,8 @@ def main() -> None:
     per_step = cfg.env.n_worlds * WorldParams().n_followers
     figures = {}
     print(
-        f"DDPG defaults: {cfg.env.n_worlds} worlds x 4 followers = {per_step} transitions per env step, "
-        f"batch {cfg.batch_size}, {cfg.updates_per_step} update per env step"
+        f"DDPG defaults: {cfg.env.n_worlds} worlds x 4 followers = {per_step} transitions "
+        f"per env step, batch {cfg.batch_size}, {cfg.updates_per_step} update per env step"
     )
     for threads in (1, 2):
         env = env_rate(cfg, threads, 500)
@@ -94,7 +94,8 @@ def main() -> None:
         }
         print(
             f"threads {threads}: env {env:7.0f} steps/s ({env * per_step:8.0f} transitions/s)   "
-            f"update {1e3 * upd:6.2f} ms ({1 / upd:5.0f} updates/s)   whole loop {loop:5.1f} env steps/s"
+            f"update {1e3 * upd:6.2f} ms ({1 / upd:5.0f} updates/s)   "
+            f"whole loop {loop:5.1f} env steps/s"
         )
     if args.json:
         Path(args.json).write_text(json.dumps(figures, indent=2, sort_keys=True) + "\n")

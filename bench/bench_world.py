@@ -1,6 +1,7 @@
 """World steps with lidar (4 followers, 5 obstacles) at n_worlds = 1, 64, 512.
 
-Prints a table and, with --json FILE, writes {"agent_steps_per_s": {"1": ..., "64": ..., "512": ...}}.
+Prints a table and, with --json FILE, writes
+{"agent_steps_per_s": {"1": ..., "64": ..., "512": ...}}.
 One agent-step = one follower advanced one dt with its full measurement (lidar + range/bearing).
 """
 

@@ -35,8 +35,8 @@ def main() -> None:
     noisy = finalize_returns(true, args.noise * rng.standard_normal(true.shape), geom)
     print(f"{n} discs, lidar noise {args.noise} m")
     print(
-        f"{'estimator':<10} {'centre err median':>18} {'centre err mean':>16} {'radius err median':>18} "
-        f"{'radius err mean':>16} {'default used':>13}"
+        f"{'estimator':<10} {'centre err median':>18} {'centre err mean':>16} "
+        f"{'radius err median':>18} {'radius err mean':>16} {'default used':>13}"
     )
     for fit in ("triangle", "lsq"):
         p = AvoidanceParams(circle_fit=fit)
@@ -50,8 +50,8 @@ def main() -> None:
         re = np.abs(est_r - radius[seen])
         fallback = 1.0 - cyl.fitted[np.arange(n), 0, side][seen].mean()
         print(
-            f"{fit:<10} {np.median(ce):>17.3f}m {ce.mean():>15.3f}m {np.median(re):>17.3f}m {re.mean():>15.3f}m "
-            f"{100 * fallback:>12.1f}%"
+            f"{fit:<10} {np.median(ce):>17.3f}m {ce.mean():>15.3f}m "
+            f"{np.median(re):>17.3f}m {re.mean():>15.3f}m {100 * fallback:>12.1f}%"
         )
 
 

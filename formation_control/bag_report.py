@@ -26,7 +26,8 @@ def _stamp(msg) -> int:
 
 
 def read_trial(bag: Path) -> dict:
-    """Positions per stamp: ``{"followers": {stamp: {i: (x, y)}}, "navigator": {stamp: (x, y)}, "contacts": [...]}``
+    """Positions per stamp:
+    ``{"followers": {stamp: {i: (x, y)}}, "navigator": {stamp: (x, y)}, "contacts": [...]}``
     plus message counts per topic."""
     if not Path(bag).exists():
         raise FileNotFoundError(f"no bag at {bag}")

@@ -69,7 +69,8 @@ def cmd_simulate(args: argparse.Namespace) -> int:
 def evaluate_method(
     params: WorldParams, name: str, proto: dict, record: int | None = None, label: str = ""
 ) -> tuple[dict[str, float], object]:
-    """One method on the protocol's worlds: (rounded metrics, recording of world ``record`` or None)."""
+    """One method on the protocol's worlds: (rounded metrics, recording of world ``record`` or
+    None)."""
     from tqdm import tqdm
 
     from formation_control.rollout import run_episodes
@@ -316,8 +317,9 @@ def build_parser() -> argparse.ArgumentParser:
         "--protocol",
         choices=("paper", "robustness", "custom"),
         default="custom",
-        help="'paper' = 100 episodes x 2500 steps, seeds 0..99 (paper-notes §7); 'robustness' = 50 episodes "
-        "x 2500 steps, seeds 0..49, in each cell of noise x density (docs/RESULTS.md); default custom",
+        help="'paper' = 100 episodes x 2500 steps, seeds 0..99 (paper-notes §7); "
+        "'robustness' = 50 episodes x 2500 steps, seeds 0..49, in each cell of noise x density "
+        "(docs/RESULTS.md); default custom",
     )
     ev.add_argument(
         "--cells",
@@ -346,7 +348,8 @@ def build_parser() -> argparse.ArgumentParser:
         "--controller",
         default="ddpg-stream",
         choices=METHODS,
-        help="controller run by every follower_controller node (default ddpg-stream, the shipped policy)",
+        help="controller run by every follower_controller node "
+        "(default ddpg-stream, the shipped policy)",
     )
     demo.add_argument(
         "--command-interface",
@@ -358,14 +361,15 @@ def build_parser() -> argparse.ArgumentParser:
         "--mode",
         choices=("lockstep", "realtime"),
         default="lockstep",
-        help="lockstep (default: deterministic, faster than real time) or realtime (10 Hz wall clock)",
+        help="lockstep (default: deterministic, faster than real time) "
+        "or realtime (10 Hz wall clock)",
     )
     demo.add_argument(
         "--noise",
         choices=("noiseless", "low", "paper"),
         default="low",
-        help="noise profile of the world (default low: process-noise scale 0.25, lidar 0.05 m; paper: "
-        "the paper's 1.0 and 0.2 m)",
+        help="noise profile of the world (default low: process-noise scale 0.25, lidar 0.05 m; "
+        "paper: the paper's 1.0 and 0.2 m)",
     )
     demo.add_argument(
         "--timeout",
@@ -402,8 +406,8 @@ def build_parser() -> argparse.ArgumentParser:
         "--recipe",
         choices=RECIPES,
         default="robust",
-        help="robust (default: residual on stream-controller, randomised noise and density, contact cost) "
-        "or paper (the actor alone, the paper's reward and world); docs/TRAINING.md",
+        help="robust (default: residual on stream-controller, randomised noise and density, "
+        "contact cost) or paper (the actor alone, the paper's reward and world); docs/TRAINING.md",
     )
     tr.add_argument(
         "--head",

@@ -36,7 +36,8 @@ def run_trial(
     noise: str | None = None,
 ) -> Path:
     """Run the trial; returns the bag path. Raises RuntimeError with a one-line reason.
-    ``command_interface``: the simulator drives the robots from 'accel' (cmd_accel) or 'vel' (cmd_vel);
+    ``command_interface``: the simulator drives the robots from 'accel' (cmd_accel) or 'vel'
+    (cmd_vel);
     ``mode``: the simulator's 'lockstep' or 'realtime' (10 Hz wall clock); ``noise``: a named
     noise profile (``profiles.NOISE_PROFILES``) for the simulator, or its parameters' own."""
     out.mkdir(parents=True, exist_ok=True)

@@ -28,7 +28,8 @@ NAV_SPEED_MPS = 0.3
 @dataclass(frozen=True)
 class Scene:
     name: str
-    discs: tuple = ()  # ((x, y, radius) m, ...) in the world frame; the follower starts at (2.1, 0)
+    # ((x, y, radius) m, ...) in the world frame; the follower starts at (2.1, 0)
+    discs: tuple = ()
     steps: int = 600
     nav_stop_s: tuple = ()  # (from, to) s: the navigator waits in between
     crossing: tuple = ()  # a second follower: (x, y, heading rad, speed m/s), driven straight
@@ -49,19 +50,21 @@ SCENES = (
         ((5.1, 0.0, 0.3),),
         steps=800,
         nav_stop_s=(10.0, 30.0),
-        notes="the navigator waits 20 s with the follower's slot inside a 0.3 m disc, then drives on",
+        notes="the navigator waits 20 s with the follower's slot inside a 0.3 m disc, "
+        "then drives on",
     ),
     Scene(
         "crossing",
         crossing=(5.1, -3.3, np.pi / 2, 0.3),
-        notes="another follower crosses the path from the right at 0.3 m/s, just behind (tracking alone misses it "
-        "by 0.06 m)",
+        notes="another follower crosses the path from the right at 0.3 m/s, just behind "
+        "(tracking alone misses it by 0.06 m)",
     ),
 )
 
 
 def scene_world(base: WorldParams, scene: Scene) -> World:
-    """A noiseless world laid out as the scene: navigator at the origin heading +x, follower(s) at rest."""
+    """A noiseless world laid out as the scene: navigator at the origin heading +x, follower(s)
+    at rest."""
     n = 2 if scene.crossing else 1
     params = replace(
         base,
@@ -132,7 +135,8 @@ def run_encounters(
     factory: Callable[[str, WorldParams], Callable],
     scenes: tuple[Scene, ...] = SCENES,
 ) -> dict:
-    """{scene: {method: result}}; ``factory(method, params)`` -> the method's controller factory."""
+    """{scene: {method: result}}; ``factory(method, params)`` -> the method's controller
+    factory."""
     out: dict = {}
     for scene in scenes:
         params = scene_world(base, scene).params

@@ -34,7 +34,8 @@ def controller_factory(
     name: str, params: WorldParams, model_dir: str | Path | None = None, backend: str = "numba"
 ) -> Callable[[World], Controller]:
     """The factory of a named controller; a policy's model is loaded (and checked) here, once.
-    ``backend`` of the stream avoidance: 'numba' for batches, 'python' for one robot (the node's default)."""
+    ``backend`` of the stream avoidance: 'numba' for batches, 'python' for one robot (the node's
+    default)."""
     if name == "tracking":
         from formation_control.controllers.tracking import TrackingController
 

@@ -75,7 +75,8 @@ class ControllerNodeParams:
     slot_angles_deg: tuple = spec(
         (0.0, 90.0, 180.0, 270.0),
         "Slot angle theta_j of every follower by robot index, world frame [deg]: this "
-        "robot's is entry robot_index; the others estimate e from neighbours while the navigator is out of range",
+        "robot's is entry robot_index; the others estimate e from neighbours while the navigator "
+        "is out of range",
     )
     formation_radius_m: float = spec(2.1, "Slot distance from the navigator [m]", 0.0, 100.0)
     controller: str = spec(
@@ -85,7 +86,8 @@ class ControllerNodeParams:
     )
     model_dir: str = spec(
         "",
-        "Model directory (policy.json + actor.onnx) for a ddpg-* controller; '' = the shipped model",
+        "Model directory (policy.json + actor.onnx) for a ddpg-* controller; "
+        "'' = the shipped model",
     )
     avoidance_backend: str = spec(
         "python",
@@ -128,7 +130,8 @@ class ControllerNodeParams:
 
         if self.avoidance_backend not in BACKENDS:
             raise ValueError(
-                f"avoidance_backend must be one of {', '.join(BACKENDS)}, got '{self.avoidance_backend}'"
+                f"avoidance_backend must be one of {', '.join(BACKENDS)}, "
+                f"got '{self.avoidance_backend}'"
             )
         if self.executor not in EXECUTORS:
             raise ValueError(

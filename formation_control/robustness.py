@@ -57,7 +57,8 @@ def run_robustness(
     proto: dict = ROBUSTNESS_PROTOCOL,
     cells: tuple[str, ...] = ROBUSTNESS_CELLS,
 ) -> dict:
-    """``run_cell(params, method) -> metrics``; returns ``{"cells": {cell: {"methods", "protocol"}}}``."""
+    """``run_cell(params, method) -> metrics``; returns
+    ``{"cells": {cell: {"methods", "protocol"}}}``."""
     report: dict = {"cells": {}}
     for cell in cells:
         params = cell_params(base, cell)
@@ -88,8 +89,8 @@ def robustness_targets(report: dict) -> list[tuple[str, bool]]:
             )
             checks.append(
                 (
-                    f"{cell}: tracking error <= {TRACKING_MARGIN} x `{FLOOR}`'s ({ours[te]:.4f} vs "
-                    f"{TRACKING_MARGIN * floor[te]:.4f} m)",
+                    f"{cell}: tracking error <= {TRACKING_MARGIN} x `{FLOOR}`'s "
+                    f"({ours[te]:.4f} vs {TRACKING_MARGIN * floor[te]:.4f} m)",
                     ours[te] <= TRACKING_MARGIN * floor[te],
                 )
             )
@@ -178,9 +179,9 @@ def robustness_section(report: dict, command: str, plot_rel: str | None) -> list
     ]
     first = next(iter(report["cells"].values()))["protocol"]
     lines += [
-        f"Every cell: {first['episodes']} episodes x {first['steps']} steps, world seeds {first['seed0']}.."
-        f"{first['seed0'] + first['episodes'] - 1}, the same worlds for every method. Noise profiles "
-        "(process-noise scale, lidar sigma): "
+        f"Every cell: {first['episodes']} episodes x {first['steps']} steps, world seeds "
+        f"{first['seed0']}..{first['seed0'] + first['episodes'] - 1}, the same worlds for every "
+        "method. Noise profiles (process-noise scale, lidar sigma): "
         + ", ".join(f"`{n}` ({s:g}, {sigma:g} m)" for n, (s, sigma) in NOISE_PROFILES.items())
         + "."
     ]
@@ -193,7 +194,8 @@ def robustness_section(report: dict, command: str, plot_rel: str | None) -> list
         p = data["protocol"]
         lines += [
             "",
-            f"### Cell `{cell}`: noise scale {p['noise_scale']:g}, lidar sigma {p['lidar_noise_std_m']:g} m, "
+            f"### Cell `{cell}`: noise scale {p['noise_scale']:g}, "
+            f"lidar sigma {p['lidar_noise_std_m']:g} m, "
             f"{p['obstacles'][0]}-{p['obstacles'][1]} obstacles, {p['n_followers']} followers",
             "",
             "| method | " + " | ".join(METRIC_KEYS) + " |",
@@ -221,8 +223,9 @@ def encounter_lines(encounters: dict) -> list[str]:
         "",
         "### Canonical encounters",
         "",
-        "Scripted, noiseless scenes (`formation_control/encounters.py`; `test/integration/test_encounters.py` "
-        f"asserts them for `{SUBJECT}` and `{FLOOR}`). Each entry: closest approach [m] / mean tracking error "
+        "Scripted, noiseless scenes (`formation_control/encounters.py`; "
+        f"`test/integration/test_encounters.py` asserts them for `{SUBJECT}` and `{FLOOR}`). "
+        "Each entry: closest approach [m] / mean tracking error "
         f"over the last {SETTLE_STEPS} steps [m]; passed (yes) when >= {MIN_CLEARANCE_M} m and "
         f"<= {SLOT_TOLERANCE_M} m.",
         "",
@@ -233,7 +236,8 @@ def encounter_lines(encounters: dict) -> list[str]:
     ]
     for scene, per in encounters.items():
         cells = [
-            f"{r['clearance_min_m']:.3f} / {r['final_error_m']:.2f} {'yes' if r['passed'] else 'no'}"
+            f"{r['clearance_min_m']:.3f} / {r['final_error_m']:.2f} "
+            f"{'yes' if r['passed'] else 'no'}"
             for r in per.values()
         ]
         lines.append(f"| {scene}: {notes.get(scene, '')} | " + " | ".join(cells) + " |")
@@ -241,7 +245,8 @@ def encounter_lines(encounters: dict) -> list[str]:
 
 
 def write_robustness_section(md: Path, report: dict, command: str) -> Path:
-    """Replace (or append) the robustness section of ``md``; the plot goes to img/results/. Returns the plot."""
+    """Replace (or append) the robustness section of ``md``; the plot goes to img/results/.
+    Returns the plot."""
     plot = md.parent / "img" / "results" / "robustness.png"
     plot_robustness(report, plot)
     section = robustness_section(report, command, os.path.relpath(plot, md.parent))

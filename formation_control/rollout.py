@@ -49,7 +49,8 @@ def run_episodes(
     record_world: int | None = None,
     on_step: Callable[[], None] | None = None,
 ) -> tuple[MetricsAccumulator, Recording | None]:
-    """Run one episode per seed, all in one batch. Returns the metrics and, if asked, a recording."""
+    """Run one episode per seed, all in one batch. Returns the metrics and, if asked, a
+    recording."""
     world = World(params, seeds)
     controller = make_controller(world)
     controller.reset()

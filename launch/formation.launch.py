@@ -1,4 +1,5 @@
-"""ros2 launch formation_control formation.launch.py followers:=4 seed:=0 steps:=1000 controller:=ddpg-stream
+"""ros2 launch formation_control formation.launch.py followers:=4 seed:=0 steps:=1000 \
+controller:=ddpg-stream
 
 Every node reads its YAML from the package's params/ first; the arguments override it."""
 
@@ -67,7 +68,8 @@ def generate_launch_description() -> LaunchDescription:
             DeclareLaunchArgument(
                 "controller",
                 default_value="ddpg-stream",
-                description="ddpg-<cost> (shipped policy), stream-controller, apf-controller or tracking",
+                description="ddpg-<cost> (shipped policy), stream-controller, apf-controller "
+                "or tracking",
             ),
             OpaqueFunction(function=nodes),
         ]

@@ -54,7 +54,8 @@ def apply_limits(state: np.ndarray, v_max: float, omega_max: float) -> None:
 
 
 def process_noise(state: np.ndarray, std: np.ndarray, normal: np.ndarray) -> np.ndarray:
-    """Noise ``w ~ N(0, diag(std^2))`` drawn in the robot frame, position part rotated to the world.
+    """Noise ``w ~ N(0, diag(std^2))`` drawn in the robot frame, position part rotated to the
+    world.
 
     ``state``: (..., 5) (its heading rotates the noise); ``std``: (5,); ``normal``: (..., 5)
     standard normal draws. Returns (..., 5).

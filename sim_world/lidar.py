@@ -128,8 +128,8 @@ def cast(
 ) -> np.ndarray:
     """True (noiseless) ranges, ``+inf`` where no return within ``range_max``.
 
-    ``pos_m`` (W, R, 2), ``heading_rad`` (W, R), ``obs_centre_m`` (W, O, 2), ``obs_radius_m`` (W, O)
-    with radius 0 for an absent obstacle. Returns (W, R, n_beams).
+    ``pos_m`` (W, R, 2), ``heading_rad`` (W, R), ``obs_centre_m`` (W, O, 2),
+    ``obs_radius_m`` (W, O) with radius 0 for an absent obstacle. Returns (W, R, n_beams).
     """
     out = np.empty((*heading_rad.shape, geom.n_beams))
     _cast_kernel(

@@ -46,7 +46,8 @@ class NavigatorPlan:
         self.goal_m = next_goal(params, rng, self.state[[X, Y]], self.state[ALPHA])
 
     def step(self) -> np.ndarray:
-        """Advance one dt; draw the next goal when this one is reached. Returns the new state (5,)."""
+        """Advance one dt; draw the next goal when this one is reached. Returns the new state
+        (5,)."""
         self.state = navigator_step(self.state[None], self.goal_m[None], self.params)[0]
         if goal_reached(self.state[None], self.goal_m[None], self.params)[0]:
             self.goal_m = next_goal(self.params, self._rng, self.goal_m, self.state[ALPHA])

@@ -85,7 +85,8 @@ class WorldParams:
     nav_goal_tolerance_m: float = spec(
         1.0, "Distance at which a goal counts as reached [m]", 0.0, 100.0
     )
-    # --- process noise (paper-notes §1): diag C of x, y, v, alpha, omega; std devs scaled by noise_scale
+    # --- process noise (paper-notes §1): diag C of x, y, v, alpha, omega; std devs scaled by
+    # noise_scale
     noise_scale: float = spec(
         1.0, "Multiplies the process noise std devs (1.0 = paper, 0.0 = noiseless)", 0.0, 100.0
     )
@@ -131,7 +132,8 @@ class WorldParams:
     d_stop_m: float = spec(0.4, "Stop distance: minimum braking distance [m]", 0.0, 10.0)
     respawn_ahead_m: float = spec(
         4.2,
-        "A respawned obstacle lies at least this far ahead of the navigator (slot radius + lidar range) [m]",
+        "A respawned obstacle lies at least this far ahead of the navigator "
+        "(slot radius + lidar range) [m]",
         0.0,
         1000.0,
     )
@@ -146,7 +148,8 @@ class WorldParams:
                 raise ValueError(f"parameter {f.name}={value} is outside [{s.min}, {s.max}]")
         if self.slot_angles_deg and len(self.slot_angles_deg) != self.n_followers:
             raise ValueError(
-                f"slot_angles_deg has {len(self.slot_angles_deg)} entries but n_followers={self.n_followers}"
+                f"slot_angles_deg has {len(self.slot_angles_deg)} entries "
+                f"but n_followers={self.n_followers}"
             )
         if len(self.process_noise_cov) != 5 or min(self.process_noise_cov) < 0.0:
             raise ValueError(
@@ -187,7 +190,8 @@ def field_names(*classes: type) -> set[str]:
 
 
 def from_mapping(cls: type[P], values: Mapping[str, Any], source: str = "parameters") -> P:
-    """Build a parameter dataclass from a mapping, rejecting unknown keys with a one-line reason."""
+    """Build a parameter dataclass from a mapping, rejecting unknown keys with a one-line
+    reason."""
     names = {f.name: f for f in dataclasses.fields(cls)}  # type: ignore[arg-type]
     unknown = sorted(set(values) - set(names))
     if unknown:

@@ -2,10 +2,11 @@
 
 Every world owns a ``numpy.random.SeedSequence(world_seed)`` spawned into independent
 streams (scenario, process noise, lidar noise, sensing noise, navigator). The navigator's
-own stream lets the ROS navigator node reproduce world ``s``'s navigator from the seed alone. World ``s`` therefore sees
-the same obstacles, goals and noise whether it runs alone or in a batch of 512, which is
-what makes "seed s" mean one world in evaluation, training and the ROS simulator alike.
-Gaussian noise is drawn per world in blocks of ``block`` steps to amortise call overhead.
+own stream lets the ROS navigator node reproduce world ``s``'s navigator from the seed alone.
+World ``s`` therefore sees the same obstacles, goals and noise whether it runs alone or in a
+batch of 512, which is what makes "seed s" mean one world in evaluation, training and the ROS
+simulator alike. Gaussian noise is drawn per world in blocks of ``block`` steps to amortise
+call overhead.
 """
 
 from __future__ import annotations

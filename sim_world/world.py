@@ -68,7 +68,8 @@ class World:
         self.pair_contact = np.zeros((W, F), dtype=bool)  # (W, F)
 
     def step(self, accel: np.ndarray, nav_state: np.ndarray | None = None) -> np.ndarray:
-        """Advance one dt with follower inputs ``accel`` (W, F, 2) = [a, beta]; returns contacts (W, F).
+        """Advance one dt with follower inputs ``accel`` (W, F, 2) = [a, beta]; returns contacts
+        (W, F).
 
         ``nav_state`` (W, 5), if given, is the navigator's next state from elsewhere (the ROS
         navigator node); otherwise each world's own ``NavigatorPlan`` advances it.
@@ -110,7 +111,8 @@ class World:
         return self.state[..., [X, Y]] - self.nav_state[:, None, [X, Y]] - self.slots_m[None]
 
     def clearance_m(self) -> np.ndarray:
-        """Distance from every footprint to the nearest obstacle surface (W, F), +inf without obstacles."""
+        """Distance from every footprint to the nearest obstacle surface (W, F), +inf without
+        obstacles."""
         return obstacle_clearance(
             self.state[..., :2], self.obs_centre_m, self.obs_radius_m, self.params.body_radius_m
         )
@@ -130,7 +132,8 @@ class World:
             self.geom,
         )
         lidar.add_noise_inplace(ranges, self.params.lidar_noise_std_m, self.geom, self._lidar)
-        # a LaserScan carries float32 ranges: round here so offline and ROS runs read the same numbers
+        # a LaserScan carries float32 ranges: round here so offline and ROS runs read the same
+        # numbers
         return ranges.astype(np.float32).astype(np.float64)
 
     def measure(self) -> Measurements:

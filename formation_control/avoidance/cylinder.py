@@ -31,7 +31,8 @@ class Cylinders:
 def circumcircle(
     p1: np.ndarray, p2: np.ndarray, p3: np.ndarray, eps: float = 1e-9
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Circle through three points (..., 2): centre (..., 2), radius (...), ok (...) (not collinear)."""
+    """Circle through three points (..., 2): centre (..., 2), radius (...), ok (...)
+    (not collinear)."""
     a, b = p2 - p1, p3 - p1
     d = 2.0 * (a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0])
     ok = np.abs(d) > eps

@@ -1,4 +1,5 @@
-"""``find_intervals`` + ``virtual_cylinders`` for one robot as plain loops: one source, run two ways.
+"""``find_intervals`` + ``virtual_cylinders`` for one robot as plain loops: one source, run two
+ways.
 
 ``fast.py`` compiles ``robot_cylinders`` with numba and runs it over a batch in parallel; the
 ``python`` backend (``LoopCylinders``) runs the same function in the interpreter, robot by robot,

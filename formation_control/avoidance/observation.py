@@ -1,16 +1,20 @@
 """The fixed-width observation of eq. (10), one layout for training, evaluation and the node.
 
-Layout version 3 (``OBS_LAYOUT_VERSION``; width 6 + 2K + 12 + 6 + 4 with K nearest neighbours, + 2 with a base):
+Layout version 3 (``OBS_LAYOUT_VERSION``; width 6 + 2K + 12 + 6 + 4 with K nearest
+neighbours, + 2 with a base):
 
 | block | entries | absent default |
 | --- | --- | --- |
-| e | e_x, e_y [m] in the robot frame (e rotated by -alpha), norm clipped to ``E_OBS_MAX_M`` | dead-reckoned while the navigator is not heard |
-| own | v0_x, v0_y [m/s] estimated navigator velocity in the robot frame, v [m/s], omega [rad/s] | 0 before the first estimate |
-| P_i | K x (range [m], bearing [rad]) to the nearest neighbours, nearest first | (connection zone, 0) |
+| e | e_x, e_y [m] in the robot frame, norm clipped to ``E_OBS_MAX_M`` | dead-reckoned |
+| own | v0_x, v0_y [m/s] navigator velocity, v [m/s], omega [rad/s] | 0 before the first estimate |
+| P_i | K nearest neighbours' (range [m], bearing [rad]), nearest first | (connection zone, 0) |
 | P_sensor | per side (LHS, RHS) x (start, m, end) x (range [m], angle [rad]) | (detect range, 0) |
 | o_cyl | per side x (x_cyl, y_cyl, r) [m] in the robot frame | (0, 0, 0) |
 | stream | per side x (avoid flag, c - c_desired) | (0, 0) |
-| base | only for a residual policy: the base controller's action (a / a_max, beta / beta_max) | - |
+| base | residual policy only: the base controller's action (a / a_max, beta / beta_max) | - |
+
+In the robot frame, e is e rotated by -alpha; it is dead-reckoned while the navigator is not
+heard. v0 is the estimated navigator velocity in the robot frame.
 
 Version 1 gave e in the world frame beside (cos alpha, sin alpha); version 2 gave the same
 information (e, alpha) without the world's rotation, which the policy then need not learn, and
@@ -31,7 +35,8 @@ import numpy as np
 from formation_control.avoidance.cylinder import Cylinders
 
 OBS_LAYOUT_VERSION = 3
-E_OBS_MAX_M = 3.0  # norm clip of e in the observation; training starts followers up to this far off (EnvParams)
+# norm clip of e in the observation; training starts followers up to this far off (EnvParams)
+E_OBS_MAX_M = 3.0
 
 
 def obs_layout(n_neighbours: int, base: bool = False) -> list[tuple[str, int]]:
@@ -58,7 +63,8 @@ def nearest_neighbours(
     k: int,
     absent_range_m: float,
 ) -> np.ndarray:
-    """K nearest followers' (range, bearing), nearest first: (W, F, 2K). Column 0 (navigator) is skipped."""
+    """K nearest followers' (range, bearing), nearest first: (W, F, 2K). Column 0 (navigator) is
+    skipped."""
     r = np.where(in_range[..., 1:], range_m[..., 1:], np.inf)
     b = np.where(in_range[..., 1:], bearing_rad[..., 1:], 0.0)
     pad = max(0, k - r.shape[-1])

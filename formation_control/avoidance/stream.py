@@ -20,13 +20,15 @@ SIDE_SIGN = np.array(
 def stream_value(
     x_m: np.ndarray, y_m: np.ndarray, radius_m: np.ndarray, flow_speed: float
 ) -> np.ndarray:
-    """psi = U y - U r^2 y / (x^2 + y^2) in the cylinder frame (flow along +x); 0 inside the cylinder."""
+    """psi = U y - U r^2 y / (x^2 + y^2) in the cylinder frame (flow along +x); 0 inside the
+    cylinder."""
     rho2 = np.maximum(x_m * x_m + y_m * y_m, radius_m * radius_m)
     return flow_speed * y_m * (1.0 - radius_m * radius_m / np.where(rho2 > 0.0, rho2, 1.0))
 
 
 def robot_stream_value(cyl: Cylinders, flow_speed: float) -> np.ndarray:
-    """The robot's own stream value per side: psi at -p_cyl (robot frame aligned with the flow). (..., 2)"""
+    """The robot's own stream value per side: psi at -p_cyl (robot frame aligned with the flow).
+    (..., 2)"""
     return stream_value(-cyl.centre_m[..., 0], -cyl.centre_m[..., 1], cyl.radius_m, flow_speed)
 
 

@@ -1,1 +1,2 @@
-"""Controllers that need no training. Each maps ``Measurements`` to inputs ``[a, beta]`` (W, F, 2)."""
+"""Controllers that need no training. Each maps ``Measurements`` to inputs ``[a, beta]``
+(W, F, 2)."""

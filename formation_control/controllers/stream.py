@@ -39,7 +39,8 @@ from sim_world.sensing import Measurements
 class StreamControllerParams:
     risk_distance_m: float = spec(
         2.0,
-        "The controller's d_risk and detection range [m] (the policies' observation keeps the paper's 0.7 m)",
+        "The controller's d_risk and detection range [m] "
+        "(the policies' observation keeps the paper's 0.7 m)",
         0.0,
         10.0,
     )
@@ -84,7 +85,8 @@ def goal_frame_offset(
     flow_speed: float,
     k_stream: float,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Heading offset from the goal direction per side: flow direction plus the push out to c_bound.
+    """Heading offset from the goal direction per side: flow direction plus the push out to
+    c_bound.
 
     ``centre_m`` (..., 2, 2) cylinder centres in the robot frame, ``radius_m`` (..., 2), and
     ``goal_rad`` (..., 1) the goal direction in the robot frame. Returns the offsets (..., 2)

@@ -91,7 +91,8 @@ def steer_to_inputs(
 def neighbour_error(
     m: Measurements, slots_m: np.ndarray, formation_slots_m: np.ndarray
 ) -> np.ndarray:
-    """e_i from the heard followers j, taking each on its slot: p_i - p_0 - eta_i ~ eta_j - eta_i - r_ij,
+    """e_i from the heard followers j, taking each on its slot:
+    p_i - p_0 - eta_i ~ eta_j - eta_i - r_ij,
     with r_ij = p_j - p_i from range and bearing (follower frame, turned by the own heading),
     averaged over the heard j. ``slots_m`` (F, 2) the own slots, ``formation_slots_m`` (K, 2)
     every follower's slot by agent id (agent j + 1 has row j): each follower knows the formation.

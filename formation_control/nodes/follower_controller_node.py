@@ -2,7 +2,8 @@
 
 Subscribes ``scan`` (any LaserScan geometry, resampled to the controller's), ``odom``,
 ``relative_agents`` and ``/navigator/bearings``; runs stream avoidance and a controller
-(the core's, for W = F = 1: a shipped ONNX policy through ONNX Runtime, or a classical one); publishes ``cmd_accel`` (AccelStamped: the paper's inputs),
+(the core's, for W = F = 1: a shipped ONNX policy through ONNX Runtime, or a classical one);
+publishes ``cmd_accel`` (AccelStamped: the paper's inputs),
 ``cmd_vel`` (Twist: accelerations integrated over dt and clipped to the limits) and its
 virtual cylinders (``cylinders``, MarkerArray). A step runs when scan, odom, relative and
 bearings of the same stamp have arrived; a zero command goes out while any of them is older
@@ -87,7 +88,8 @@ class FollowerControllerNode(Node):
                 formation_radius_m=p.formation_radius_m,
             )
         )  # (K, 2) by robot index
-        # the python avoidance backend by default: the node then never loads numba (memory); a ModelError exits
+        # the python avoidance backend by default: the node then never loads numba (memory);
+        # a ModelError exits
         factory = controller_factory(
             p.controller,
             self.world_params,
@@ -135,7 +137,8 @@ class FollowerControllerNode(Node):
         self.create_timer(0.1, self.watchdog)
         model = f" ({p.model_dir})" if p.model_dir else ""
         self.get_logger().info(
-            f"robot {p.robot_index}: {p.controller}{model}, slot {p.slot_angles_deg[p.robot_index]} deg"
+            f"robot {p.robot_index}: {p.controller}{model}, "
+            f"slot {p.slot_angles_deg[p.robot_index]} deg"
         )
 
     def on_input(self, name: str, t_ns: int, msg) -> None:
@@ -204,7 +207,8 @@ class FollowerControllerNode(Node):
         self.pub_vel.publish(vel)
 
     def watchdog(self) -> None:
-        """Zero command while any input is older than the timeout (node clock: sim time if use_sim_time)."""
+        """Zero command while any input is older than the timeout (node clock: sim time if
+        use_sim_time)."""
         now = self.get_clock().now().nanoseconds
         oldest = min((self.latest[k][0] for k in INPUTS if k in self.latest), default=None)
         too_old = (

@@ -2,7 +2,8 @@
 world seed exactly as the offline world does, or fixed goals from parameters, or a
 ``/navigator/goal`` PoseStamped), publishes ``/navigator/odom`` for the simulator, and
 broadcasts the bearings theta_0j it measures (``/navigator/antenna``) to every follower in
-range on ``/navigator/bearings`` (MarkerArray, id = agent index = follower index + 1, DELETE = not in range).
+range on ``/navigator/bearings`` (MarkerArray, id = agent index = follower index + 1,
+DELETE = not in range).
 
 Lockstep: on the antenna message of step k it broadcasts, then advances to k+1.
 """

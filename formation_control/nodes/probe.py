@@ -29,7 +29,8 @@ INPUT_ORDER = ("odom", "relative", "bearings", "scan")  # the scan last: scan ->
 
 
 class ControllerProbe:
-    """Talks to the controller in namespace ``ns``: robot 0, navigator 5 m ahead, slot beyond it."""
+    """Talks to the controller in namespace ``ns``: robot 0, navigator 5 m ahead, slot beyond
+    it."""
 
     def __init__(self, ns: str = "/robot_0") -> None:
         self.node = rclpy.create_node("controller_probe")

@@ -1,4 +1,5 @@
-"""Measurements -> the observation of ``avoidance/observation.py``, with the per-robot state it needs.
+"""Measurements -> the observation of ``avoidance/observation.py``, with the per-robot state
+it needs.
 
 One class for the training environment, the evaluation and the follower node, so the three
 can never build different observations. The state carried from step to step: the stream
@@ -53,7 +54,8 @@ class Observer:
         formation_slots_m: np.ndarray | None = None,
         base: bool = False,
     ) -> None:
-        """``base``: also run ``stream-controller`` and append its normalised action (residual policies)."""
+        """``base``: also run ``stream-controller`` and append its normalised action (residual
+        policies)."""
         self.world = world
         self.avoidance_params = avoidance or AvoidanceParams()
         self.tracking = TrackingController(world, slots_m, tracking, formation_slots_m)

@@ -21,7 +21,8 @@ BASE_CONTROLLER = "stream-controller"  # the one base a residual policy may name
 
 
 class ModelError(ValueError):
-    """A model that is missing or does not fit this code or these robot limits (one-line message)."""
+    """A model that is missing or does not fit this code or these robot limits (one-line
+    message)."""
 
 
 def read_policy_config(model_dir: str | Path) -> dict:
@@ -42,7 +43,8 @@ def check_compatible(config: dict, a_max_mps2: float, beta_max_radps2: float) ->
     obs = config["observation"]
     if obs["layout_version"] != OBS_LAYOUT_VERSION:
         raise ModelError(
-            f"model observation layout v{obs['layout_version']}, this code builds v{OBS_LAYOUT_VERSION}"
+            f"model observation layout v{obs['layout_version']}, "
+            f"this code builds v{OBS_LAYOUT_VERSION}"
         )
     base = obs.get("base")
     if base not in (None, BASE_CONTROLLER):

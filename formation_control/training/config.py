@@ -25,7 +25,8 @@ class DDPGConfig:
     hidden: tuple = spec((64, 128, 128), "Hidden layers of actor and critic (paper)")
     head: str = spec(
         "tanh",
-        "Actor head: tanh (default; see docs/TRAINING.md for the measured comparison) or softmax (the paper)",
+        "Actor head: tanh (default; see docs/TRAINING.md for the measured comparison) "
+        "or softmax (the paper)",
     )
     residual_scale: float = spec(
         0.5,
@@ -68,7 +69,8 @@ class DDPGConfig:
     )
     val_profiles: tuple = spec(
         ("noiseless/dense", "low/paper", "paper/paper"),
-        "Validation profiles 'noise/density' (formation_control/profiles.py); the score is their mean",
+        "Validation profiles 'noise/density' (formation_control/profiles.py); "
+        "the score is their mean",
     )
     val_steps: int = spec(1000, "Steps of each validation episode", 1, 100000)
     log_every_episodes: int = spec(1, "CSV row every this many episodes", 1, 10**6)
@@ -77,8 +79,8 @@ class DDPGConfig:
     def __post_init__(self) -> None:
         if (self.residual_scale > 0.0) != self.env.base:
             raise ValueError(
-                "a residual actor (residual_scale > 0) and the base block in the observation (env.base) "
-                "go together"
+                "a residual actor (residual_scale > 0) and the base block in the observation "
+                "(env.base) go together"
             )
         for cell in self.val_profiles:
             parse_cell(cell)
@@ -91,9 +93,9 @@ RECIPES = ("robust", "paper")
 
 
 def recipe(name: str, cfg: DDPGConfig | None = None) -> DDPGConfig:
-    """``robust`` (the defaults: residual on stream-controller, randomised noise and density, contact
-    cost, validation over three profiles) or ``paper`` (the actor alone on the paper's reward,
-    in the paper's world, validated there)."""
+    """``robust`` (the defaults: residual on stream-controller, randomised noise and density,
+    contact cost, validation over three profiles) or ``paper`` (the actor alone on the paper's
+    reward, in the paper's world, validated there)."""
     cfg = cfg or DDPGConfig()
     if name == "robust":
         return cfg

@@ -1,4 +1,5 @@
-"""The vectorised training environment: W worlds x F followers, one shared-policy agent per follower.
+"""The vectorised training environment: W worlds x F followers, one shared-policy agent per
+follower.
 
 numpy only (no torch, no ROS). Actions are the paper's inputs [a m/s^2, beta rad/s^2] per
 follower; each follower's reward is -(tracking cost eq. 7 + the chosen avoidance cost +
@@ -125,7 +126,8 @@ def avoidance_cost(
 
 
 class FormationVecEnv:
-    """reset() -> obs (W, F, D); step(action (W, F, 2)) -> obs, reward, terminated, truncated, info."""
+    """reset() -> obs (W, F, D); step(action (W, F, 2)) -> obs, reward, terminated, truncated,
+    info."""
 
     def __init__(
         self, world: WorldParams, env: EnvParams, seed: int, validation: bool = False

@@ -65,7 +65,8 @@ def export_policy(
     command: str,
     rng: np.random.Generator,
 ) -> float:
-    """Write actor.onnx and policy.json to ``out_dir``; return max |ONNX - torch| over random observations."""
+    """Write actor.onnx and policy.json to ``out_dir``; return max |ONNX - torch| over random
+    observations."""
     out_dir.mkdir(parents=True, exist_ok=True)
     scaled = ScaledActor(actor, world.a_max_mps2, world.beta_max_radps2).eval()
     width = obs_width(N_NEIGHBOURS, actor.residual_scale > 0.0)

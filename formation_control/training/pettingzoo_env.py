@@ -1,8 +1,9 @@
 """The training environment as a PettingZoo ``ParallelEnv``: one world, one agent per follower.
 
 For users who train with other multi-agent libraries. Agents are ``robot_<i>``; each observes
-the observation vector of ``avoidance/observation.py`` and acts with [a m/s^2, beta rad/s^2]. At truncation (``episode_steps``)
-every agent leaves and the final observation is returned, as the PettingZoo API asks.
+the observation vector of ``avoidance/observation.py`` and acts with [a m/s^2, beta rad/s^2].
+At truncation (``episode_steps``) every agent leaves and the final observation is returned, as
+the PettingZoo API asks.
 """
 
 from __future__ import annotations

@@ -5,10 +5,10 @@ act (random before ``learning_starts``, then actor + Gaussian noise), step the w
 one transition per follower (the true next observation at a truncation, so the critic
 bootstraps through it), then ``updates_per_step`` critic + actor updates and a Polyak update
 of both targets. Every ``val_every_episodes`` the actor runs without noise on fixed validation
-worlds (never the evaluation's); the actor with the best validation score (``validation_row``) is the one
-exported (as Stable-Baselines3's EvalCallback keeps its best model): DDPG's last actor is
-often not its best. Writes log.csv (one row per episode), checkpoint.pt (the last networks
-and optimisers, to inspect; nothing resumes from it), actor.onnx and policy.json (the
+worlds (never the evaluation's); the actor with the best validation score (``validation_row``)
+is the one exported (as Stable-Baselines3's EvalCallback keeps its best model): DDPG's last
+actor is often not its best. Writes log.csv (one row per episode), checkpoint.pt (the last
+networks and optimisers, to inspect; nothing resumes from it), actor.onnx and policy.json (the
 selected actor) and config.json.
 """
 

@@ -1,4 +1,5 @@
-"""Build the package with colcon in a temporary workspace: the layout `ros2 run`/`ros2 launch` use."""
+"""Build the package with colcon in a temporary workspace: the layout `ros2 run`/`ros2 launch`
+use."""
 
 import shutil
 import subprocess

@@ -83,7 +83,8 @@ def computed(m: AccelStamped) -> bool:
 
 @pytest.mark.parametrize("executor", ["events", "single"])
 def test_zero_command_while_inputs_are_stale_and_resume(executor):
-    """... on either executor; Ctrl-C then stops the node (Jazzy's EventsExecutor.spin() would hang)."""
+    """... on either executor; Ctrl-C then stops the node (Jazzy's EventsExecutor.spin() would
+    hang)."""
     proc = subprocess.Popen(
         [
             *NODE,

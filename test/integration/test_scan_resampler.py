@@ -17,7 +17,8 @@ MODEL = BeamGeometry.from_params(WorldParams())  # 120 beams, -180 deg, 3 deg, 2
 
 
 def plain_resample(msg: LaserScan, geom: BeamGeometry) -> np.ndarray:
-    """Reading by reading: a valid one goes to the target beam nearest its angle, the shortest wins."""
+    """Reading by reading: a valid one goes to the target beam nearest its angle, the shortest
+    wins."""
     out = np.full(geom.n_beams, np.inf)
     for k, r in enumerate(msg.ranges):
         if not (math.isfinite(r) and msg.range_min <= r <= msg.range_max and r < geom.range_max_m):

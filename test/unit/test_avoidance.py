@@ -118,7 +118,8 @@ def test_bound_is_d_stop_from_the_surface_abeam():
 
 
 def follow_streamline(start_xy, r, d_stop, dt=0.01, steps=4000):
-    """Integrate the flow field from a start point (cylinder frame); return min surface distance."""
+    """Integrate the flow field from a start point (cylinder frame); return min surface
+    distance."""
     x, y = start_xy
     closest = np.inf
     for _ in range(steps):
@@ -136,7 +137,8 @@ def test_robot_on_its_bounded_streamline_keeps_d_stop(r):
     c_bound = float(
         bound_value(np.array([r, r]), d_stop, 1.0)[1]
     )  # RHS: pass on the left, psi > 0
-    # start 2 m upstream on the streamline psi = c_bound: solve y (1 - r^2 / (x^2 + y^2)) = c_bound for y
+    # start 2 m upstream on the streamline psi = c_bound:
+    # solve y (1 - r^2 / (x^2 + y^2)) = c_bound for y
     x0 = -2.0
     ys = np.linspace(0.01, 2.0, 20001)
     y0 = ys[np.argmin(np.abs(stream_value(np.full_like(ys, x0), ys, r, 1.0) - c_bound))]

@@ -1,4 +1,5 @@
-"""The controllers that need no training: e from the neighbours, and the stream-controller's law."""
+"""The controllers that need no training: e from the neighbours, and the stream-controller's
+law."""
 
 from dataclasses import replace
 

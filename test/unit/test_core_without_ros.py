@@ -8,7 +8,8 @@ import sys
 import sim_world
 
 BLOCK = (
-    "import sys\nfor m in ('rclpy', 'sensor_msgs', 'geometry_msgs', 'nav_msgs', 'std_msgs', 'rosbags', 'torch'):\n"
+    "import sys\nfor m in ('rclpy', 'sensor_msgs', 'geometry_msgs', 'nav_msgs', 'std_msgs', "
+    "'rosbags', 'torch'):\n"
     "    sys.modules[m] = None\n"
 )
 CORE = [
@@ -45,7 +46,8 @@ def test_shipped_policy_runs_without_torch():
 
 
 def test_one_robot_controller_never_loads_numba():
-    """What the follower_controller node runs (python or numpy avoidance + ONNX actor) keeps numba out."""
+    """What the follower_controller node runs (python or numpy avoidance + ONNX actor) keeps
+    numba out."""
     code = (
         "import sys\nimport numpy as np\n"
         "from formation_control.methods import controller_factory\n"
@@ -53,12 +55,16 @@ def test_one_robot_controller_never_loads_numba():
         "from sim_world.params import WorldParams\n"
         "from sim_world.sensing import Measurements\n"
         "p = WorldParams(n_followers=1, slot_angles_deg=())\n"
-        "class W:\n    slots_m = formation_slots_m = np.array([[2.1, 0.0]])\n    geom = BeamGeometry(120, -np.pi, np.radians(3.0), 0.0, 2.0)\n"
-        "for name, backend in [(n, b) for n in ('ddpg-stream', 'stream-controller') for b in ('python', 'numpy')]:\n"
+        "class W:\n    slots_m = formation_slots_m = np.array([[2.1, 0.0]])\n"
+        "    geom = BeamGeometry(120, -np.pi, np.radians(3.0), 0.0, 2.0)\n"
+        "for name, backend in [(n, b) for n in ('ddpg-stream', 'stream-controller') "
+        "for b in ('python', 'numpy')]:\n"
         "    c = controller_factory(name, p, backend=backend)(W())\n    c.reset()\n"
         "    scan = np.full((1, 1, 120), np.inf); scan[0, 0, 55:65] = 0.5\n"
-        "    m = Measurements(scan, np.zeros((1, 1)), np.zeros((1, 1)), np.zeros((1, 1)), np.array([[[5.0, np.nan]]]),\n"
-        "                     np.zeros((1, 1, 2)), np.array([[[True, False]]]), np.array([[np.pi]]), np.array([[True]]))\n"
+        "    m = Measurements(scan, np.zeros((1, 1)), np.zeros((1, 1)), np.zeros((1, 1)), "
+        "np.array([[[5.0, np.nan]]]),\n"
+        "                     np.zeros((1, 1, 2)), np.array([[[True, False]]]), "
+        "np.array([[np.pi]]), np.array([[True]]))\n"
         "    assert np.all(np.isfinite(c.act(m)))\n"
         "assert 'numba' not in sys.modules, 'numba was imported'\n"
     )

@@ -72,7 +72,8 @@ def test_controller_needs_a_slot_for_its_robot_index():
 
 
 def test_docs_list_every_parameter():
-    """docs/INTERFACES.md and docs/TRAINING.md carry the tables docs/make_parameter_tables.py generates today."""
+    """docs/INTERFACES.md and docs/TRAINING.md carry the tables docs/make_parameter_tables.py
+    generates today."""
     import importlib.util
 
     spec = importlib.util.spec_from_file_location(

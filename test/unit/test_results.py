@@ -44,11 +44,11 @@ def test_seed_spread_says_whether_the_stream_advantage_holds():
     text = "\n".join(seed_lines(table))
     assert "| stream | 3 | 1.1000 +/- 0.1000 | 1.0000-1.2000 |" in text
     assert (
-        "- collision rate: every stream seed is below every seed of `apf-risk`; not beyond the spread "
-        "against `apf-stop`."
+        "- collision rate: every stream seed is below every seed of `apf-risk`; "
+        "not beyond the spread against `apf-stop`."
     ) in text
     assert (
-        "- tracking error: every stream seed is below every seed of `apf-stop`; not beyond the spread against "
-        "`apf-risk`." in text
+        "- tracking error: every stream seed is below every seed of `apf-stop`; "
+        "not beyond the spread against `apf-risk`." in text
     )
     assert seed_lines({"ddpg-stream": row(1.0, 0.3)}) == []
