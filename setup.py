@@ -6,6 +6,7 @@ never pulls a second rclpy from PyPI.
 """
 
 from glob import glob
+from pathlib import Path
 
 from setuptools import setup
 
@@ -28,9 +29,10 @@ setup(
         (f"share/{PACKAGE}", ["package.xml"]),
         (f"share/{PACKAGE}/params", glob("params/*.yaml")),
         (f"share/{PACKAGE}/launch", glob("launch/*.launch.py")),
-        *[
+        *[  # the shipped policies (models/<cost>/), not the other seeds or earlier policies
             (f"share/{PACKAGE}/{d}", [f"{d}/actor.onnx", f"{d}/policy.json"])
             for d in sorted(glob("models/*"))
+            if Path(d, "policy.json").is_file()
         ],
     ],
     python_requires=">=3.10",
@@ -48,7 +50,13 @@ setup(
         ],
         # training only; deployment (the nodes, evaluate) runs the actor through onnxruntime
         "train": ["torch==2.13.0", "onnx", "onnxscript", "gymnasium", "pettingzoo"],
-        "test": ["pytest", "hypothesis", "colcon-common-extensions", "setuptools<80"],
+        "test": [
+            "pytest",
+            "hypothesis",
+            "colcon-common-extensions",
+            "setuptools<80",
+            "ruff==0.17.7",
+        ],
     },
     zip_safe=True,
     maintainer="formation_control developers",
