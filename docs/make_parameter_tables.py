@@ -6,14 +6,13 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from formation_control.node_params import (
+from formation_control.nodes.params import (
     ControllerNodeParams,
     NavigatorNodeParams,
     RecorderNodeParams,
     SimNodeParams,
 )
-from formation_control.training.config import DDPGConfig
-from formation_control.training.env import EnvParams
+from formation_control.training.config import DDPGConfig, EnvParams
 from sim_world.params import WorldParams, param_specs
 
 BEGIN, END = "<!-- parameter tables: begin -->", "<!-- parameter tables: end -->"
@@ -59,7 +58,7 @@ def interfaces_tables() -> str:
 def training_tables() -> str:
     out = section("DDPG (`training/config.py`, `DDPGConfig`)", param_rows(DDPGConfig))
     out += section(
-        "Environment (`training/env.py`, `EnvParams`, field `env` of `DDPGConfig`)",
+        "Environment (`training/config.py`, `EnvParams`, field `env` of `DDPGConfig`)",
         param_rows(EnvParams),
     )
     return "\n".join(out) + "\n"

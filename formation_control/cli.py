@@ -7,15 +7,15 @@ import json
 import sys
 from dataclasses import replace
 from pathlib import Path
+from typing import Callable
 
 from formation_control.avoidance.costs import COSTS
 from formation_control.methods import METHODS, controller_factory, is_method
-from formation_control.node_params import SimNodeParams
+from formation_control.nodes.params import SimNodeParams
 from formation_control.robustness import ROBUSTNESS_PROTOCOL
-from formation_control.training.config import RECIPES, DDPGConfig, recipe
-from formation_control.training.env import EnvParams
+from formation_control.training.config import RECIPES, DDPGConfig, EnvParams, recipe
 from sim_world.metrics import METRIC_KEYS
-from sim_world.params import WorldParams, field_names, load_yaml
+from sim_world.params import ParamSpec, WorldParams, field_names, load_yaml, param_specs
 
 SIM_NODE_KEYS = frozenset(field_names(SimNodeParams))
 PAPER_PROTOCOL = {"episodes": 100, "steps": 2500, "seed0": 0}
@@ -165,27 +165,20 @@ def format_table(results: dict[str, dict[str, float]]) -> str:
     return "\n".join([head, *rows])
 
 
+def train_config(args: argparse.Namespace) -> DDPGConfig:
+    """The recipe's config with every option given on the command line."""
+    base = recipe(args.recipe)
+    env = replace(base.env, **spec_values(args, EnvParams))
+    return replace(base, env=env, **spec_values(args, DDPGConfig, skip={"env"}))
+
+
 def cmd_train(args: argparse.Namespace) -> int:
     from formation_control.training.train import train
 
     out = Path(args.out)
     if out.exists() and any(out.iterdir()) and not args.overwrite:
         raise ValueError(f"{out} is not empty (pass --overwrite to replace its run)")
-    base = recipe(args.recipe)
-    steps = args.steps or base.total_env_steps
-    env = replace(
-        base.env, cost=args.cost, n_worlds=args.worlds, tracking_weight=args.tracking_weight
-    )
-    cfg = replace(
-        base,
-        seed=args.seed,
-        env=env,
-        head=args.head,
-        total_env_steps=steps,
-        threads=args.threads,
-        learning_starts=min(base.learning_starts, steps // 4),
-        actor_starts=min(base.actor_starts, steps // 2),
-    )
+    cfg = train_config(args)
     summary = train(
         cfg, out, world_params(args.params), command=" ".join(["formation-control", *sys.argv[1:]])
     )
@@ -199,6 +192,67 @@ def cmd_train(args: argparse.Namespace) -> int:
     )
     print(f"wrote {out}/log.csv, checkpoint.pt, actor.onnx, policy.json, config.json")
     return 0
+
+
+def ranged(kind: type, s: ParamSpec, name: str) -> Callable[[str], object]:
+    """An argparse type: ``kind`` within the spec's range, else a one-line error."""
+
+    def parse(text: str) -> object:
+        try:
+            value = kind(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(
+                f"{name} must be {kind.__name__}, got '{text}'"
+            ) from None
+        if (s.min is not None and value < s.min) or (s.max is not None and value > s.max):
+            raise argparse.ArgumentTypeError(f"{name}={text} is outside [{s.min}, {s.max}]")
+        return value
+
+    return parse
+
+
+def add_spec_options(
+    parser: argparse.ArgumentParser,
+    cls: type,
+    skip: set[str] = frozenset(),
+    aliases: dict[str, list[str]] | None = None,
+    choices: dict[str, tuple] | None = None,
+    required: set[str] = frozenset(),
+) -> None:
+    """One option per field of a parameter dataclass, from its ``spec`` (description, range):
+    ``--field-name``; a bool is ``--x/--no-x``, a tuple takes several values. Every default is
+    None ("the recipe's value"); the help shows the dataclass default."""
+    aliases, choices = aliases or {}, choices or {}
+    for name, (default, s) in param_specs(cls).items():
+        if name in skip:
+            continue
+        flags = [f"--{name.replace('_', '-')}", *aliases.get(name, [])]
+        bounds = "" if s.min is None and s.max is None else f"; range [{s.min}, {s.max}]"
+        kwargs: dict = {
+            "dest": name,
+            "default": None,
+            "required": name in required,
+            "help": f"{s.description} (default {default!r}{bounds})".replace("%", "%%"),
+        }
+        if isinstance(default, bool):
+            kwargs["action"] = argparse.BooleanOptionalAction
+        elif isinstance(default, tuple):
+            kwargs.update(nargs="+", type=type(default[0]) if default else str)
+        elif name in choices:
+            kwargs["choices"] = choices[name]
+        else:
+            kwargs["type"] = ranged(type(default), s, name)
+        parser.add_argument(*flags, **kwargs)
+
+
+def spec_values(args: argparse.Namespace, cls: type, skip: set[str] = frozenset()) -> dict:
+    """The fields of ``cls`` given on the command line (tuples as tuples)."""
+    out = {}
+    for name in param_specs(cls):
+        value = getattr(args, name, None)
+        if name not in skip and value is not None:
+            out[name] = tuple(value) if isinstance(value, list) else value
+    return out
 
 
 def cmd_demo(args: argparse.Namespace) -> int:
@@ -384,24 +438,16 @@ def build_parser() -> argparse.ArgumentParser:
     )
     demo.set_defaults(func=cmd_demo)
     tr = sub.add_parser(
-        "train", help="train a DDPG policy with one avoidance cost; export it to ONNX"
-    )
-    tr.add_argument("--cost", required=True, choices=COSTS, help="avoidance cost in the reward")
-    tr.add_argument(
-        "--seed",
-        type=int,
-        default=0,
-        help="seed of worlds, networks, noise and sampling (default 0)",
+        "train",
+        help="train a DDPG policy with one avoidance cost; export it to ONNX",
+        description="Every setting of DDPGConfig and EnvParams (docs/TRAINING.md) is an option; "
+        "one left out takes the recipe's value (the defaults shown are the robust recipe's).",
     )
     tr.add_argument(
         "--out",
         required=True,
         help="run directory: log.csv, checkpoint.pt, actor.onnx, policy.json, config.json",
     )
-    tr.add_argument(
-        "--steps", type=int, help=f"vector env steps (default {DDPGConfig().total_env_steps})"
-    )
-    tr.add_argument("--worlds", type=int, default=16, help="worlds stepped together (default 16)")
     tr.add_argument(
         "--recipe",
         choices=RECIPES,
@@ -410,28 +456,24 @@ def build_parser() -> argparse.ArgumentParser:
         "contact cost) or paper (the actor alone, the paper's reward and world); docs/TRAINING.md",
     )
     tr.add_argument(
-        "--head",
-        choices=("softmax", "tanh"),
-        default=DDPGConfig().head,
-        help="actor head: tanh (default) or softmax (the paper; needs --recipe paper)",
-    )
-    tr.add_argument(
-        "--tracking-weight",
-        type=float,
-        default=EnvParams().tracking_weight,
-        help=f"Q_e = w I in the tracking cost (default {EnvParams().tracking_weight})",
-    )
-    tr.add_argument(
-        "--threads",
-        type=int,
-        default=1,
-        help="torch and numba threads (default 1; see bench/bench_train.py)",
-    )
-    tr.add_argument(
         "--params", help="params YAML (ROS layout, section 'sim_world'); default: paper settings"
     )
     tr.add_argument(
         "--overwrite", action="store_true", help="replace the run in a non-empty --out"
+    )
+    add_spec_options(
+        tr,
+        DDPGConfig,
+        skip={"env"},
+        aliases={"total_env_steps": ["--steps"]},
+        choices={"head": ("tanh", "softmax")},
+    )
+    add_spec_options(
+        tr,
+        EnvParams,
+        aliases={"n_worlds": ["--worlds"]},
+        choices={"cost": COSTS},
+        required={"cost"},
     )
     tr.set_defaults(func=cmd_train)
     br = sub.add_parser(

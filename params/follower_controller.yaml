@@ -1,4 +1,4 @@
-# Parameters of one follower_controller node (defaults: formation_control/node_params.py,
+# Parameters of one follower_controller node (defaults: formation_control/nodes/params.py,
 # ControllerNodeParams). Start it in the robot's namespace: --ros-args -r __ns:=/robot_0
 # --params-file follower_controller.yaml. The key /**/follower_controller matches the node in
 # any namespace; a bare follower_controller key would only match /follower_controller.

@@ -1,4 +1,4 @@
-# Parameters of the navigator node (defaults: formation_control/node_params.py, NavigatorNodeParams;
+# Parameters of the navigator node (defaults: formation_control/nodes/params.py, NavigatorNodeParams;
 # the navigator's limits and goal drawing come from WorldParams, see sim_world.yaml).
 navigator:
   ros__parameters:

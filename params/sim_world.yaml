@@ -1,6 +1,6 @@
 # Parameters of the sim_world node and of `formation-control simulate --params`.
 # Defaults (the paper's settings) live in sim_world/params.py (WorldParams) and
-# formation_control/node_params.py (SimNodeParams).
+# formation_control/nodes/params.py (SimNodeParams).
 sim_world:
   ros__parameters:
     dt_s: 0.1

@@ -1,4 +1,4 @@
-# Parameters of the trial_recorder node (defaults: formation_control/node_params.py,
+# Parameters of the trial_recorder node (defaults: formation_control/nodes/params.py,
 # RecorderNodeParams).
 trial_recorder:
   ros__parameters:

@@ -24,9 +24,7 @@ from sensor_msgs.msg import LaserScan
 from visualization_msgs.msg import Marker, MarkerArray
 
 from formation_control.methods import controller_factory
-from formation_control.node_params import ControllerNodeParams
-from formation_control.nodes.runner import RELIABLE, make_executor, run_node
-from formation_control.ros_conversions import (
+from formation_control.nodes.conversions import (
     ScanResampler,
     cylinders_to_markers,
     markers_stamp_ns,
@@ -35,7 +33,9 @@ from formation_control.ros_conversions import (
     stamp_from_ns,
     stamp_ns,
 )
-from formation_control.ros_params import declare
+from formation_control.nodes.params import ControllerNodeParams
+from formation_control.nodes.ros_params import declare
+from formation_control.nodes.runner import RELIABLE, make_executor, run_node
 from sim_world.beams import BeamGeometry
 from sim_world.params import WorldParams
 from sim_world.scenario import formation_slots

@@ -16,10 +16,10 @@ from nav_msgs.msg import Odometry
 from rclpy.node import Node
 from visualization_msgs.msg import MarkerArray
 
-from formation_control.node_params import NavigatorNodeParams
+from formation_control.nodes.conversions import stamp_ns, state_to_odometry
+from formation_control.nodes.params import NavigatorNodeParams
+from formation_control.nodes.ros_params import declare
 from formation_control.nodes.runner import RELIABLE, run_node
-from formation_control.ros_conversions import stamp_ns, state_to_odometry
-from formation_control.ros_params import declare
 from sim_world.navigator import NavigatorPlan, goal_reached, navigator_step
 from sim_world.params import WorldParams
 from sim_world.rng import world_generators

@@ -15,13 +15,13 @@ from rclpy.qos import qos_profile_sensor_data
 from sensor_msgs.msg import LaserScan
 from visualization_msgs.msg import MarkerArray
 
-from formation_control.nodes.runner import RELIABLE, make_executor
-from formation_control.ros_conversions import (
+from formation_control.nodes.conversions import (
     bearings_to_markers,
     ranges_to_scan,
     stamp_ns,
     state_to_odometry,
 )
+from formation_control.nodes.runner import RELIABLE, make_executor
 from sim_world.beams import BeamGeometry
 from sim_world.params import WorldParams
 

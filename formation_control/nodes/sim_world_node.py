@@ -23,9 +23,7 @@ from sensor_msgs.msg import LaserScan
 from std_msgs.msg import Bool, UInt8MultiArray
 from visualization_msgs.msg import Marker, MarkerArray
 
-from formation_control.node_params import SimNodeParams
-from formation_control.nodes.runner import LATCHED, RELIABLE, run_node
-from formation_control.ros_conversions import (
+from formation_control.nodes.conversions import (
     bearings_to_markers,
     odometry_to_state,
     ranges_to_scan,
@@ -33,7 +31,9 @@ from formation_control.ros_conversions import (
     stamp_ns,
     state_to_odometry,
 )
-from formation_control.ros_params import declare
+from formation_control.nodes.params import SimNodeParams
+from formation_control.nodes.ros_params import declare
+from formation_control.nodes.runner import LATCHED, RELIABLE, run_node
 from sim_world.metrics import CONTACT_OBSTACLE, CONTACT_PAIR
 from sim_world.params import WorldParams
 from sim_world.world import World

@@ -26,9 +26,9 @@ from sensor_msgs.msg import LaserScan
 from std_msgs.msg import Bool, UInt8MultiArray
 from visualization_msgs.msg import MarkerArray
 
-from formation_control.node_params import RecorderNodeParams
+from formation_control.nodes.params import RecorderNodeParams
+from formation_control.nodes.ros_params import declare
 from formation_control.nodes.runner import LATCHED, run_node
-from formation_control.ros_params import declare
 
 RELIABLE = QoSProfile(depth=200, reliability=ReliabilityPolicy.RELIABLE)
 

@@ -20,88 +20,21 @@ episode, from the slots (no start jitter), so that successive validations compar
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 
 from formation_control.avoidance.costs import (
-    COSTS,
     apf_cost,
     exponential_cost,
     stream_cost,
     tracking_cost,
 )
-from formation_control.avoidance.observation import E_OBS_MAX_M, obs_width
+from formation_control.avoidance.observation import obs_width
 from formation_control.policy.observer import N_NEIGHBOURS, Observation, Observer
 from formation_control.profiles import DENSITIES, NOISE_PROFILES, with_profile
+from formation_control.training.config import EnvParams
 from sim_world.dynamics import ALPHA
-from sim_world.params import WorldParams, spec
+from sim_world.params import WorldParams
 from sim_world.world import World
-
-
-@dataclass(frozen=True)
-class EnvParams:
-    cost: str = spec("stream", "Avoidance cost: stream, apf-risk, apf-stop or exponential")
-    n_worlds: int = spec(16, "Worlds stepped together", 1, 4096)
-    episode_steps: int = spec(250, "Steps before truncation (paper: 250)", 1, 100000)
-    reward_scale: float = spec(
-        0.1, "Reward = -scale * (tracking cost + avoidance cost)", 1e-6, 1e6
-    )
-    tracking_weight: float = spec(
-        1.0,
-        "Q_e = weight * I in the tracking cost e^T Q_e e (eq. 7; the paper leaves Q_e open)",
-        1e-6,
-        1e6,
-    )
-    start_jitter_m: float = spec(
-        E_OBS_MAX_M,
-        "Followers start up to this far from their slots (uniform disc; by "
-        "default the observation's |e| clip) [m]",
-        0.0,
-        10.0,
-    )
-    start_heading_jitter_deg: float = spec(
-        90.0,
-        "Followers start headed up to this far off the navigator's heading (uniform) [deg]",
-        0.0,
-        180.0,
-    )
-    apf_gain: float = spec(1.0, "Gain of the APF cost", 0.0, 1e6)
-    exp_gain: float = spec(1.0, "Gain of the exponential cost", 0.0, 1e6)
-    exp_scale_m: float = spec(0.2, "Length scale of the exponential cost [m]", 1e-6, 100.0)
-    contact_cost: float = spec(
-        300.0,
-        "Cost of each follower-step in contact, added to the paper's (0 = the paper's reward)",
-        0.0,
-        1e6,
-    )
-    randomise: bool = spec(
-        True,
-        "Draw each training episode's noise profile and obstacle density (False = the world "
-        "as given, the paper's)",
-    )
-    noise_weights: tuple = spec(
-        [0.35, 0.45, 0.2],
-        "Probabilities of the noise profiles noiseless, low, paper in "
-        "randomised training (the paper's noise, whose errors are 4x larger, would dominate "
-        "the reward otherwise)",
-    )
-    base: bool = spec(
-        True, "Observe the base controller's action (stream-controller), for a residual policy"
-    )
-
-    def __post_init__(self) -> None:
-        if self.cost not in COSTS:
-            raise ValueError(f"cost must be one of {', '.join(COSTS)}, got '{self.cost}'")
-        if (
-            len(self.noise_weights) != len(NOISE_PROFILES)
-            or min(self.noise_weights) < 0
-            or sum(self.noise_weights) <= 0
-        ):
-            raise ValueError(
-                f"noise_weights needs {len(NOISE_PROFILES)} non-negative weights, not all 0"
-            )
-
 
 VALIDATION_SEED0 = 900_000
 

@@ -14,7 +14,8 @@ import numpy as np
 from gymnasium import spaces
 from pettingzoo import ParallelEnv
 
-from formation_control.training.env import EnvParams, FormationVecEnv
+from formation_control.training.config import EnvParams
+from formation_control.training.env import FormationVecEnv
 from sim_world.params import WorldParams
 
 

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from sensor_msgs.msg import LaserScan
 
-from formation_control.ros_conversions import ScanResampler
+from formation_control.nodes.conversions import ScanResampler
 from sim_world.beams import BeamGeometry
 from sim_world.params import WorldParams
 

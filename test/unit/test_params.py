@@ -3,7 +3,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-from formation_control.node_params import (
+from formation_control.nodes.params import (
     ControllerNodeParams,
     NavigatorNodeParams,
     RecorderNodeParams,

@@ -16,8 +16,8 @@ from formation_control.policy.onnx_policy import ModelError, OnnxPolicy
 from formation_control.profiles import DENSITIES, NOISE_PROFILES
 from formation_control.rollout import run_episodes
 from formation_control.training.buffer import ReplayBuffer
-from formation_control.training.config import DDPGConfig, recipe
-from formation_control.training.env import EnvParams, FormationVecEnv, train_world_seeds
+from formation_control.training.config import DDPGConfig, EnvParams, recipe
+from formation_control.training.env import FormationVecEnv, train_world_seeds
 from formation_control.training.export import export_policy
 from formation_control.training.networks import Actor
 from formation_control.training.train import train

@@ -1,0 +1,51 @@
+"""`formation-control train`: every setting is an option, range-checked, with no hidden override."""
+import dataclasses
+import shlex
+
+import pytest
+
+from formation_control.cli import build_parser, train_config
+from formation_control.training.config import DDPGConfig, EnvParams, recipe
+
+
+def parse(line: str):
+    return build_parser().parse_args(shlex.split(line))
+
+
+def test_every_setting_is_an_option():
+    help_text = build_parser()._subparsers._group_actions[0].choices["train"].format_help()
+    for cls in (DDPGConfig, EnvParams):
+        for f in dataclasses.fields(cls):
+            if f.name != "env":
+                assert f"--{f.name.replace('_', '-')}" in help_text, f.name
+
+
+def test_options_override_the_recipe_and_nothing_else():
+    cfg = train_config(parse("train --cost apf-stop --out /tmp/x --steps 5000 --learning-starts 100 "
+                             "--actor-starts 200 --contact-cost 7 --no-randomise --hidden 32 32 "
+                             "--val-profiles low/dense --noise-weights 1 0 0"))
+    robust = recipe("robust")
+    assert cfg.total_env_steps == 5000 and cfg.learning_starts == 100 and cfg.actor_starts == 200
+    assert cfg.env.contact_cost == 7 and not cfg.env.randomise and cfg.env.cost == "apf-stop"
+    assert cfg.hidden == (32, 32) and cfg.val_profiles == ("low/dense",)
+    assert cfg.env.noise_weights == (1.0, 0.0, 0.0)
+    assert cfg.gamma == robust.gamma and cfg.env.tracking_weight == robust.env.tracking_weight
+    assert train_config(parse("train --cost stream --out /tmp/x")) == recipe("robust")
+    paper = train_config(parse("train --cost stream --out /tmp/x --recipe paper --head softmax"))
+    assert paper == dataclasses.replace(recipe("paper"), head="softmax")
+
+
+@pytest.mark.parametrize("line, message", [
+    ("--gamma 1.5", "gamma=1.5 is outside [0.0, 1.0]"),
+    ("--batch-size two", "batch_size must be int"),
+    ("--head relu", "invalid choice"),
+])
+def test_bad_options_are_one_line_errors(line, message, capsys):
+    with pytest.raises(SystemExit):
+        parse(f"train --cost stream --out /tmp/x {line}")
+    assert message in capsys.readouterr().err
+
+
+def test_too_short_a_run_is_refused_not_silently_changed():
+    with pytest.raises(ValueError, match="learning_starts"):
+        train_config(parse("train --cost stream --out /tmp/x --steps 500"))
