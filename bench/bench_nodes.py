@@ -22,6 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from formation_control.demo import run_trial
+from formation_control.formation import FormationSetup
 from formation_control.methods import controller_factory
 from sim_world.params import WorldParams
 from sim_world.world import World
@@ -33,7 +34,7 @@ def compute_times_s(controller: str, steps: int, backend: str, gap_s: float = 0.
     this machine a step costs 2-3 times the back-to-back figure."""
     params = WorldParams(n_followers=1, slot_angles_deg=())
     world = World(params, [0])
-    ctrl = controller_factory(controller, params, backend=backend)(world)
+    ctrl = controller_factory(controller, params, backend=backend)(FormationSetup.of_world(world))
     ctrl.reset()
     m = world.measure()
     times = []

@@ -15,6 +15,7 @@ from typing import Callable
 
 import numpy as np
 
+from formation_control.formation import FormationSetup
 from sim_world.dynamics import ALPHA, V, X, Y
 from sim_world.params import WorldParams
 from sim_world.world import World
@@ -99,7 +100,7 @@ def navigator_speed(scene: Scene, t_s: float) -> float:
 def run_scene(base: WorldParams, scene: Scene, make_controller: Callable) -> dict:
     """Run one scene; returns {clearance_min_m, final_error_m, passed}."""
     world = scene_world(base, scene)
-    controller = make_controller(world)
+    controller = make_controller(FormationSetup.of_world(world))
     controller.reset()
     dt, body = world.params.dt_s, world.params.body_radius_m
     nav = world.nav_state.copy()  # (1, 5)

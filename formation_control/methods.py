@@ -1,4 +1,4 @@
-"""Named methods: ``name -> factory(world) -> controller`` for simulate, evaluate and the node.
+"""Named methods: ``name -> factory(setup) -> controller`` for simulate, evaluate and the node.
 
 A name is a controller that needs no training (``CONTROLLERS``), a shipped policy
 (``ddpg-<cost>``, from ``models/<cost>/``), or the path of a model directory (policy.json +
@@ -15,8 +15,8 @@ from formation_control.policy.onnx_policy import CONFIG_FILE
 from sim_world.params import WorldParams
 
 if TYPE_CHECKING:  # the controller node imports this module and must not load the numba world
+    from formation_control.formation import FormationSetup
     from formation_control.rollout import Controller
-    from sim_world.world import World
 
 CONTROLLERS = ("tracking", "apf-controller", "stream-controller")
 METHODS = CONTROLLERS + POLICY_METHODS
@@ -32,31 +32,34 @@ def is_method(name: str) -> bool:
 
 def controller_factory(
     name: str, params: WorldParams, model_dir: str | Path | None = None, backend: str = "numba"
-) -> Callable[[World], Controller]:
-    """The factory of a named controller; a policy's model is loaded (and checked) here, once.
-    ``backend`` of the stream avoidance: 'numba' for batches, 'python' for one robot (the node's
-    default)."""
+) -> Callable[[FormationSetup], Controller]:
+    """The factory of a named controller, ``factory(setup) -> controller``; a policy's model is
+    loaded (and checked) here, once. ``backend`` of the stream avoidance: 'numba' for batches,
+    'python' for one robot (the node's default)."""
     if name == "tracking":
         from formation_control.controllers.tracking import TrackingController
 
-        return lambda world: TrackingController(
-            params, world.slots_m, formation_slots_m=world.formation_slots_m
+        return lambda setup: TrackingController(
+            params, setup.slots_m, formation_slots_m=setup.formation_slots_m
         )
     if name == "apf-controller":
         from formation_control.controllers.apf import ApfController
 
-        return lambda world: ApfController(
-            params, world.slots_m, world.geom.angles_rad, formation_slots_m=world.formation_slots_m
+        return lambda setup: ApfController(
+            params,
+            setup.slots_m,
+            setup.beam_angles_rad,
+            formation_slots_m=setup.formation_slots_m,
         )
     if name == "stream-controller":
         from formation_control.controllers.stream import StreamController
 
-        return lambda world: StreamController(
+        return lambda setup: StreamController(
             params,
-            world.slots_m,
-            world.geom.angles_rad,
+            setup.slots_m,
+            setup.beam_angles_rad,
             backend=backend,
-            formation_slots_m=world.formation_slots_m,
+            formation_slots_m=setup.formation_slots_m,
         )
     if name.startswith(POLICY_PREFIX) or is_model_dir(name):
         from formation_control.policy.controller import PolicyController
@@ -65,16 +68,8 @@ def controller_factory(
 
         path = model_dir or (shipped_model_dir(name) if name.startswith(POLICY_PREFIX) else name)
         policy = OnnxPolicy(path, params.a_max_mps2, params.beta_max_radps2)
-        return lambda world: PolicyController(
-            Observer(
-                params,
-                world.slots_m,
-                world.geom.angles_rad,
-                backend=backend,
-                formation_slots_m=world.formation_slots_m,
-                base=policy.base is not None,
-            ),
-            policy,
+        return lambda setup: PolicyController(
+            Observer(params, setup, backend=backend, base=policy.base is not None), policy
         )
     raise ValueError(
         f"unknown method '{name}' (choose from {', '.join(METHODS)}, or a model directory)"

@@ -7,6 +7,7 @@ from typing import Callable, Protocol, Sequence
 
 import numpy as np
 
+from formation_control.formation import FormationSetup
 from sim_world.metrics import MetricsAccumulator
 from sim_world.params import WorldParams
 from sim_world.sensing import Measurements
@@ -43,7 +44,7 @@ class Recording:
 
 def run_episodes(
     params: WorldParams,
-    make_controller: Callable[[World], Controller],
+    make_controller: Callable[[FormationSetup], Controller],
     seeds: Sequence[int],
     steps: int,
     record_world: int | None = None,
@@ -52,7 +53,7 @@ def run_episodes(
     """Run one episode per seed, all in one batch. Returns the metrics and, if asked, a
     recording."""
     world = World(params, seeds)
-    controller = make_controller(world)
+    controller = make_controller(FormationSetup.of_world(world))
     controller.reset()
     metrics = MetricsAccumulator(world.n_worlds, world.n_followers)
     rec = Recording(world.slots_m) if record_world is not None else None

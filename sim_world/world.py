@@ -31,9 +31,6 @@ class World:
         self.n_followers = params.n_followers
         self.geom = BeamGeometry.from_params(params)
         self.slots_m = scenario.formation_slots(params)  # (F, 2)
-        self.formation_slots_m = (
-            self.slots_m
-        )  # (F, 2) every follower's slot by agent id (all are here)
         self._noise_std = params.noise_scale * np.sqrt(params.process_noise_cov)  # (5,)
         self.reset()
 

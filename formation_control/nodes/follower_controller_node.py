@@ -23,6 +23,7 @@ from rclpy.qos import qos_profile_sensor_data
 from sensor_msgs.msg import LaserScan
 from visualization_msgs.msg import Marker, MarkerArray
 
+from formation_control.formation import FormationSetup
 from formation_control.methods import controller_factory
 from formation_control.nodes.conversions import (
     ScanResampler,
@@ -42,16 +43,6 @@ from sim_world.scenario import formation_slots
 from sim_world.sensing import Measurements
 
 INPUTS = ("scan", "odom", "relative", "bearings")
-
-
-class _OneRobotWorld:
-    """What the controller factories read from a world: this robot's slot (1, 2), every
-    follower's slot by robot index (K, 2), and the beam angles."""
-
-    def __init__(
-        self, slots_m: np.ndarray, formation_slots_m: np.ndarray, geom: BeamGeometry
-    ) -> None:
-        self.slots_m, self.formation_slots_m, self.geom = slots_m, formation_slots_m, geom
 
 
 class FollowerControllerNode(Node):
@@ -97,7 +88,7 @@ class FollowerControllerNode(Node):
             backend=p.avoidance_backend,
         )
         self.controller = factory(
-            _OneRobotWorld(formation[p.robot_index : p.robot_index + 1], formation, self.geom)
+            FormationSetup.one_robot(p.robot_index, formation, self.geom.angles_rad)
         )
         self.controller.reset()
         self.latest: dict[str, tuple[int, object]] = {}

@@ -3,8 +3,8 @@ it needs.
 
 One class for the training environment, the evaluation and the follower node, so the three
 can never build different observations. The state carried from step to step: the stream
-avoidance (avoid flags, cylinders, c_desired), the dead-reckoned tracking error and the
-navigator velocity estimate (both from ``TrackingController``), and for a residual policy the
+avoidance (avoid flags, cylinders, c_desired), the estimates of the tracking error and the
+navigator velocity (``estimators.ErrorEstimator``), and for a residual policy the
 base controller (``stream-controller``) whose action ends the observation.
 """
 
@@ -19,7 +19,9 @@ from formation_control.avoidance.observation import build_observation, nearest_n
 from formation_control.avoidance.params import AvoidanceParams
 from formation_control.avoidance.stream import StreamAvoidance
 from formation_control.controllers.stream import StreamController
-from formation_control.controllers.tracking import TrackingController, TrackingParams
+from formation_control.controllers.tracking import TrackingParams
+from formation_control.estimators import ErrorEstimator
+from formation_control.formation import FormationSetup
 from sim_world.params import WorldParams
 from sim_world.sensing import Measurements
 
@@ -45,25 +47,32 @@ class Observer:
     def __init__(
         self,
         world: WorldParams,
-        slots_m: np.ndarray,
-        angles_rad: np.ndarray,
+        setup: FormationSetup,
         avoidance: AvoidanceParams | None = None,
         tracking: TrackingParams | None = None,
         n_neighbours: int = N_NEIGHBOURS,
         backend: str = "numba",
-        formation_slots_m: np.ndarray | None = None,
         base: bool = False,
     ) -> None:
         """``base``: also run ``stream-controller`` and append its normalised action (residual
         policies)."""
         self.world = world
         self.avoidance_params = avoidance or AvoidanceParams()
-        self.tracking = TrackingController(world, slots_m, tracking, formation_slots_m)
-        self.avoidance = StreamAvoidance(self.avoidance_params, angles_rad, backend)
+        self.estimator = ErrorEstimator(
+            world.dt_s,
+            setup.slots_m,
+            setup.formation_slots_m,
+            (tracking or TrackingParams()).nav_velocity_filter,
+        )
+        self.avoidance = StreamAvoidance(self.avoidance_params, setup.beam_angles_rad, backend)
         self.n_neighbours = n_neighbours
         self.base = (
             StreamController(
-                world, slots_m, angles_rad, backend=backend, formation_slots_m=formation_slots_m
+                world,
+                setup.slots_m,
+                setup.beam_angles_rad,
+                backend=backend,
+                formation_slots_m=setup.formation_slots_m,
             )
             if base
             else None
@@ -71,13 +80,13 @@ class Observer:
         self._limits = np.array([world.a_max_mps2, world.beta_max_radps2])
 
     def reset(self) -> None:
-        self.tracking.reset()
+        self.estimator.reset()
         self.avoidance.reset()
         if self.base is not None:
             self.base.reset()
 
     def observe(self, m: Measurements) -> Observation:
-        e = self.tracking.estimate_error(m)
+        e = self.estimator.estimate(m)
         _, cyl, c = self.avoidance.update(m.scan_m)
         av = self.avoidance
         nb = nearest_neighbours(
@@ -85,7 +94,7 @@ class Observer:
         )
         obs = build_observation(
             e,
-            self.tracking.nav_velocity.estimate_mps,
+            self.estimator.nav_velocity.estimate_mps,
             m.heading_rad,
             m.speed_mps,
             m.yaw_rate_radps,

@@ -29,6 +29,7 @@ from formation_control.avoidance.costs import (
     tracking_cost,
 )
 from formation_control.avoidance.observation import obs_width
+from formation_control.formation import FormationSetup
 from formation_control.policy.observer import N_NEIGHBOURS, Observation, Observer
 from formation_control.profiles import DENSITIES, NOISE_PROFILES, with_profile
 from formation_control.training.config import EnvParams
@@ -103,7 +104,7 @@ class FormationVecEnv:
             ) * self._jitter_rng.uniform(-1, 1, shape)
         if self.observer is None:
             self.observer = Observer(
-                self.world_params, w.slots_m, w.geom.angles_rad, base=self.env.base
+                self.world_params, FormationSetup.of_world(w), base=self.env.base
             )
         self.observer.reset()
         self.steps = 0

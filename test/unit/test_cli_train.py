@@ -1,4 +1,5 @@
-"""`formation-control train`: every setting is an option, range-checked, with no hidden override."""
+"""`formation-control train`: every setting is an option, range-checked, no hidden override."""
+
 import dataclasses
 import shlex
 
@@ -21,9 +22,13 @@ def test_every_setting_is_an_option():
 
 
 def test_options_override_the_recipe_and_nothing_else():
-    cfg = train_config(parse("train --cost apf-stop --out /tmp/x --steps 5000 --learning-starts 100 "
-                             "--actor-starts 200 --contact-cost 7 --no-randomise --hidden 32 32 "
-                             "--val-profiles low/dense --noise-weights 1 0 0"))
+    cfg = train_config(
+        parse(
+            "train --cost apf-stop --out /tmp/x --steps 5000 --learning-starts 100 "
+            "--actor-starts 200 --contact-cost 7 --no-randomise --hidden 32 32 "
+            "--val-profiles low/dense --noise-weights 1 0 0"
+        )
+    )
     robust = recipe("robust")
     assert cfg.total_env_steps == 5000 and cfg.learning_starts == 100 and cfg.actor_starts == 200
     assert cfg.env.contact_cost == 7 and not cfg.env.randomise and cfg.env.cost == "apf-stop"
@@ -35,11 +40,14 @@ def test_options_override_the_recipe_and_nothing_else():
     assert paper == dataclasses.replace(recipe("paper"), head="softmax")
 
 
-@pytest.mark.parametrize("line, message", [
-    ("--gamma 1.5", "gamma=1.5 is outside [0.0, 1.0]"),
-    ("--batch-size two", "batch_size must be int"),
-    ("--head relu", "invalid choice"),
-])
+@pytest.mark.parametrize(
+    "line, message",
+    [
+        ("--gamma 1.5", "gamma=1.5 is outside [0.0, 1.0]"),
+        ("--batch-size two", "batch_size must be int"),
+        ("--head relu", "invalid choice"),
+    ],
+)
 def test_bad_options_are_one_line_errors(line, message, capsys):
     with pytest.raises(SystemExit):
         parse(f"train --cost stream --out /tmp/x {line}")

@@ -7,7 +7,9 @@ import numpy as np
 import pytest
 
 from formation_control.controllers.stream import goal_frame_offset
-from formation_control.controllers.tracking import TrackingController, neighbour_error
+from formation_control.controllers.tracking import TrackingController
+from formation_control.estimators import neighbour_error
+from formation_control.formation import FormationSetup
 from formation_control.methods import controller_factory
 from sim_world.params import WorldParams
 from sim_world.world import World
@@ -26,18 +28,18 @@ def world_with_offset(offset_m, params=NOISELESS) -> World:
 def test_neighbour_error_is_exact_when_the_neighbours_hold_their_slots():
     world = world_with_offset([-0.8, 0.5])
     m = world.measure()
-    est = neighbour_error(m, world.slots_m, world.formation_slots_m)
+    est = neighbour_error(m, world.slots_m, world.slots_m)
     assert est[0, 0] == pytest.approx(world.tracking_error()[0, 0], abs=1e-9)
     # a follower that hears no neighbour has no estimate
     m.in_range[0, 1, 1:] = False
-    assert np.isnan(neighbour_error(m, world.slots_m, world.formation_slots_m)[0, 1]).all()
+    assert np.isnan(neighbour_error(m, world.slots_m, world.slots_m)[0, 1]).all()
 
 
 def test_one_robot_view_gives_the_same_neighbour_estimate():
     """The node holds its own slot (1, 2) and the formation's table; the batch holds all slots."""
     world = world_with_offset([0.3, -0.6])
     m = world.measure()
-    batch = neighbour_error(m, world.slots_m, world.formation_slots_m)[0, 2]
+    batch = neighbour_error(m, world.slots_m, world.slots_m)[0, 2]
     one = neighbour_error(
         type(m)(**{k: v[:, 2:3] for k, v in vars(m).items()}), world.slots_m[2:3], world.slots_m
     )
@@ -115,7 +117,7 @@ def test_stream_controller_gets_round_obstacles_that_tracking_hits():
             [np.full_like(lat, 4.0), lat], axis=-1
         )
         world.obs_radius_m[:, 0] = r
-        controller = controller_factory(name, params)(world)
+        controller = controller_factory(name, params)(FormationSetup.of_world(world))
         controller.reset()
         touched = np.zeros(len(cases), bool)
         for _ in range(500):

@@ -1,5 +1,6 @@
 """The layering of docs/ARCHITECTURE.md: ROS only under nodes/, and subcommands that load only
 what they use."""
+
 import ast
 import subprocess
 import sys
@@ -42,13 +43,18 @@ def test_only_nodes_import_ros():
 def test_the_check_sees_a_ros_import(tmp_path):
     probe = tmp_path / "probe.py"
     probe.write_text("import numpy\nfrom sensor_msgs.msg import LaserScan\nimport rclpy.node\n")
-    assert sorted(n for n in imported_modules(probe) if is_ros(n)) == ["rclpy.node", "sensor_msgs.msg"]
+    assert sorted(n for n in imported_modules(probe) if is_ros(n)) == [
+        "rclpy.node",
+        "sensor_msgs.msg",
+    ]
 
 
 def loaded_by(argv: list[str]) -> set[str]:
-    code = ("import sys\nfrom formation_control import cli\n"
-            f"try:\n    cli.main({argv!r})\nexcept SystemExit:\n    pass\n"
-            "print('MODULES', ' '.join(sorted({m.split('.')[0] for m in sys.modules})))")
+    code = (
+        "import sys\nfrom formation_control import cli\n"
+        f"try:\n    cli.main({argv!r})\nexcept SystemExit:\n    pass\n"
+        "print('MODULES', ' '.join(sorted({m.split('.')[0] for m in sys.modules})))"
+    )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     return set(out.stdout.splitlines()[-1].split()[1:])  # the help text comes first
 
