@@ -10,14 +10,16 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 rclpy = pytest.importorskip("rclpy")
 
-from geometry_msgs.msg import AccelStamped  # noqa: E402
 
+from formation_control.nodes.conversions import stamp_ns  # noqa: E402
 from formation_control.nodes.probe import ControllerProbe  # noqa: E402
 from formation_control.policy.models import shipped_model_dir  # noqa: E402
+from sim_world.params import WorldParams  # noqa: E402
 
 NODE = [sys.executable, "-m", "formation_control.nodes.follower_controller_node", "--ros-args"]
 
@@ -77,8 +79,9 @@ def test_mismatched_model_layout_exits(tmp_path):
     assert done.returncode == 2 and "model observation layout v1" in done.stdout
 
 
-def computed(m: AccelStamped) -> bool:
-    return m.header.frame_id == "robot_0/base_link"
+def computed_by(probe: ControllerProbe):
+    """A command computed from the probe's inputs carries their stamp; a zero command does not."""
+    return lambda m: stamp_ns(m.header.stamp) in probe.sent_s
 
 
 @pytest.mark.parametrize("executor", ["events", "single"])
@@ -105,11 +108,15 @@ def test_zero_command_while_inputs_are_stale_and_resume(executor):
     probe = ControllerProbe()
     try:
         probe.wait_matched()
+        computed = computed_by(probe)
         fresh = probe.run(2.0)
-        assert sum(computed(m) for m in fresh) >= 10
-        assert any(abs(m.accel.linear.x) > 1e-3 for m in fresh if computed(m)), (
-            "the policy drives toward its slot"
-        )
+        drive = [m for m in fresh if computed(m)]
+        assert len(drive) >= 10
+        # at rest, heading +x, its slot 7.1 m straight ahead: full speed ahead, no turn
+        assert np.mean([m.accel.linear.x for m in drive]) > 0.5 * WorldParams().a_max_mps2
+        assert all(abs(m.accel.angular.z) < 0.05 for m in drive), [
+            m.accel.angular.z for m in drive
+        ]
         stale = probe.run(
             2.0, skip="odom"
         )  # odom stops: nothing can be computed, odom ages past 0.5 s

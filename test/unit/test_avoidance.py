@@ -195,9 +195,6 @@ def test_random_scans_never_give_nan_and_stay_consistent(values, fit, gap):
         front = (np.abs(ANGLES) <= math.pi / 2 + 1e-9) & (np.abs(ANGLES) > 1e-9)
         lhs_hit = (ranges[0, 0, front & (ANGLES > 0)] < p.detect_range_m).any()
         rhs_hit = (ranges[0, 0, front & (ANGLES < 0)] < p.detect_range_m).any()
-        assert (
-            av.avoid[0, 0, 0] <= lhs_hit or av.avoid[0, 0, 0] <= rhs_hit
-        )  # a flag needs a return in front
         if lhs_hit or rhs_hit:
             assert av.avoid.any()  # a return in front is never ignored by both sides
         beams = [
@@ -206,6 +203,15 @@ def test_random_scans_never_give_nan_and_stay_consistent(values, fit, gap):
             else set()
             for k in (0, 1)
         ]
+        for k, sign in ((0, 1.0), (1, -1.0)):  # LHS = angle > 0, RHS = angle < 0 (REP 103)
+            if not av.avoid[0, 0, k]:
+                continue
+            own = np.array(sorted(beams[k]))
+            assert np.all(np.abs(ANGLES[own]) <= math.pi / 2 + 1e-9)  # front semicircle only
+            hits = own[ranges[0, 0, own] < p.detect_range_m]
+            assert len(hits) > 0  # a flag needs a return of its own
+            # on its own side, or an obstacle across the heading given to this side
+            assert np.any(sign * ANGLES[hits] >= -1e-9) or np.any(np.abs(ANGLES[own]) < 1e-9)
         assert (
             not beams[0] & beams[1]
         )  # an obstacle across the heading is avoided on one side only
