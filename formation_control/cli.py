@@ -22,12 +22,19 @@ PAPER_PROTOCOL = {"episodes": 100, "steps": 2500, "seed0": 0}
 
 
 def world_params(path: str | None) -> WorldParams:
-    """Paper defaults, or the ``sim_world`` section of a params YAML file."""
-    return (
-        WorldParams()
-        if path is None
-        else load_yaml(WorldParams, path, "sim_world", ignore=SIM_NODE_KEYS)
-    )
+    """Paper defaults, or the world of a params YAML file: its ``/**`` section (as in
+    params/world.yaml) or, failing that, its ``sim_world`` section less the node's own keys."""
+    if path is None:
+        return WorldParams()
+    import yaml
+
+    doc = yaml.safe_load(Path(path).read_text()) or {}
+    node = "/**" if "/**" in doc else "sim_world"
+    params = load_yaml(WorldParams, path, node, ignore=SIM_NODE_KEYS)
+    section = (doc.get(node) or {}).get("ros__parameters", {})
+    if not set(section) & field_names(WorldParams):
+        raise ValueError(f"{path} sets no world parameter (the world is in params/world.yaml)")
+    return params
 
 
 def write_json(path: Path, data: dict) -> None:
@@ -350,7 +357,9 @@ def build_parser() -> argparse.ArgumentParser:
         help="episodes, seeds seed..seed+N-1; plots show the first (default: 1)",
     )
     sim.add_argument(
-        "--params", help="params YAML (ROS layout, section 'sim_world'); default: paper settings"
+        "--params",
+        help="params YAML (ROS layout, the world's section '/**' as in params/world.yaml); "
+        "default: paper settings",
     )
     sim.add_argument(
         "--out",
@@ -385,7 +394,9 @@ def build_parser() -> argparse.ArgumentParser:
         "--seed0", type=int, help="first world seed; episodes use seed0..seed0+N-1 (default 0)"
     )
     ev.add_argument(
-        "--params", help="params YAML (ROS layout, section 'sim_world'); default: paper settings"
+        "--params",
+        help="params YAML (ROS layout, the world's section '/**' as in params/world.yaml); "
+        "default: paper settings",
     )
     ev.add_argument("--json", help="write the results to this JSON file")
     ev.add_argument(
@@ -456,7 +467,9 @@ def build_parser() -> argparse.ArgumentParser:
         "contact cost) or paper (the actor alone, the paper's reward and world); docs/TRAINING.md",
     )
     tr.add_argument(
-        "--params", help="params YAML (ROS layout, section 'sim_world'); default: paper settings"
+        "--params",
+        help="params YAML (ROS layout, the world's section '/**' as in params/world.yaml); "
+        "default: paper settings",
     )
     tr.add_argument(
         "--overwrite", action="store_true", help="replace the run in a non-empty --out"

@@ -15,8 +15,10 @@ import sys
 import time
 from pathlib import Path
 
+import yaml
 from tqdm import tqdm
 
+from formation_control import resources
 from formation_control.profiles import NOISE_PROFILES
 
 
@@ -34,12 +36,15 @@ def run_trial(
     command_interface: str = "accel",
     mode: str = "lockstep",
     noise: str | None = None,
+    params_dir: Path | None = None,
 ) -> Path:
     """Run the trial; returns the bag path. Raises RuntimeError with a one-line reason.
     ``command_interface``: the simulator drives the robots from 'accel' (cmd_accel) or 'vel'
     (cmd_vel);
     ``mode``: the simulator's 'lockstep' or 'realtime' (10 Hz wall clock); ``noise``: a named
-    noise profile (``profiles.NOISE_PROFILES``) for the simulator, or its parameters' own."""
+    noise profile (``profiles.NOISE_PROFILES``) for the simulator, or its parameters' own;
+    ``params_dir``: the parameter files (default: the package's ``params/``): every node reads
+    ``world.yaml``, its own file, then the trial's values (``out/params/<node>.yaml``)."""
     out.mkdir(parents=True, exist_ok=True)
     bag = out / "bag"
     if bag.exists():
@@ -49,20 +54,22 @@ def run_trial(
     logs = out / "logs"
     logs.mkdir(exist_ok=True)
     slots = [360.0 * i / followers for i in range(followers)]
-    slot_arg = [
-        "-p",
-        f"slot_angles_deg:={slots}".replace(" ", ""),
-    ]  # the world's, and every controller's table
-    world = ["-p", f"n_followers:={followers}", *slot_arg]
-    noise_args = []
+    world = {"n_followers": followers, "slot_angles_deg": slots}  # the world's and every table
     if noise is not None:
         scale, lidar_m = NOISE_PROFILES[noise]
-        noise_args = [
-            "-p",
-            f"noise_scale:={float(scale)}",
-            "-p",
-            f"lidar_noise_std_m:={float(lidar_m)}",
-        ]
+        world.update(noise_scale=float(scale), lidar_noise_std_m=float(lidar_m))
+    params = Path(params_dir) if params_dir is not None else resources.params_dir()
+    overrides = out / "params"
+    overrides.mkdir(exist_ok=True)
+
+    def ros_args(node: str, node_yaml: str, values: dict) -> list[str]:
+        """world.yaml, the node's file, then this trial's values keyed by the node's full name
+        (as launch_ros passes a dict): a node-specific key outranks ``-p`` (which is ``/**``)."""
+        path = overrides / f"{node.strip('/').replace('/', '_')}.yaml"
+        path.write_text(yaml.safe_dump({node: {"ros__parameters": values}}))
+        files = (params / "world.yaml", params / node_yaml, path)
+        return [arg for f in files for arg in ("--params-file", str(f))]
+
     procs: dict[str, subprocess.Popen] = {}
 
     def start(name: str, cmd: list[str]) -> None:
@@ -71,54 +78,49 @@ def run_trial(
         )
 
     try:
+        recorder = {"bag_path": str(bag), "n_followers": followers, "use_sim_time": True}
         start(
             "trial_recorder",
             node_cmd(
                 "trial_recorder_node",
-                "-p",
-                f"bag_path:={bag}",
-                "-p",
-                f"n_followers:={followers}",
-                "-p",
-                "use_sim_time:=true",
+                *ros_args("/trial_recorder", "trial_recorder.yaml", recorder),
             ),
         )
-        start("navigator", node_cmd("navigator_node", "-p", f"world_seed:={seed}", *world))
+        navigator = {**world, "world_seed": seed}
+        start(
+            "navigator",
+            node_cmd("navigator_node", *ros_args("/navigator", "navigator.yaml", navigator)),
+        )
         for i in range(followers):
+            follower = {
+                "robot_index": i,
+                "slot_angles_deg": slots,
+                "controller": controller,
+                "use_sim_time": True,
+            }
             start(
                 f"robot_{i}",
                 node_cmd(
                     "follower_controller_node",
                     "-r",
                     f"__ns:=/robot_{i}",
-                    "-p",
-                    f"robot_index:={i}",
-                    *slot_arg,
-                    "-p",
-                    f"controller:={controller}",
-                    "-p",
-                    "use_sim_time:=true",
+                    *ros_args(
+                        f"/robot_{i}/follower_controller", "follower_controller.yaml", follower
+                    ),
                 ),
             )
+        sim_world = {
+            **world,
+            "world_seed": seed,
+            "steps": steps,
+            "min_scan_subscribers": 2,
+            "wait_for_recorder": True,
+            "command_interface": command_interface,
+            "mode": mode,
+        }
         start(
             "sim_world",
-            node_cmd(
-                "sim_world_node",
-                "-p",
-                f"world_seed:={seed}",
-                "-p",
-                f"steps:={steps}",
-                "-p",
-                "min_scan_subscribers:=2",
-                "-p",
-                "wait_for_recorder:=true",
-                "-p",
-                f"command_interface:={command_interface}",
-                "-p",
-                f"mode:={mode}",
-                *world,
-                *noise_args,
-            ),
+            node_cmd("sim_world_node", *ros_args("/sim_world", "sim_world.yaml", sim_world)),
         )
         sim = procs["sim_world"]
         t0 = time.monotonic()

@@ -1,7 +1,8 @@
 """ros2 launch formation_control formation.launch.py followers:=4 seed:=0 steps:=1000 \
 controller:=ddpg-stream
 
-Every node reads its YAML from the package's params/ first; the arguments override it."""
+Every node reads the package's params/world.yaml (the world: one file for every node), then
+its own params/<node>.yaml; the arguments override both."""
 
 import os
 
@@ -27,6 +28,7 @@ def nodes(context):
             executable="sim_world",
             name="sim_world",
             parameters=[
+                os.path.join(params, "world.yaml"),
                 os.path.join(params, "sim_world.yaml"),
                 {**world, "world_seed": seed, "steps": steps},
             ],
@@ -35,7 +37,11 @@ def nodes(context):
             package="formation_control",
             executable="navigator",
             name="navigator",
-            parameters=[os.path.join(params, "navigator.yaml"), {**world, "world_seed": seed}],
+            parameters=[
+                os.path.join(params, "world.yaml"),
+                os.path.join(params, "navigator.yaml"),
+                {**world, "world_seed": seed},
+            ],
         ),
     ]
     for i in range(n):
@@ -46,6 +52,7 @@ def nodes(context):
                 namespace=f"robot_{i}",
                 name="follower_controller",
                 parameters=[
+                    os.path.join(params, "world.yaml"),
                     os.path.join(params, "follower_controller.yaml"),
                     {
                         "robot_index": i,

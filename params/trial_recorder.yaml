@@ -1,6 +1,5 @@
 # Parameters of the trial_recorder node (defaults: formation_control/nodes/params.py,
-# RecorderNodeParams).
+# RecorderNodeParams). n_followers comes from params/world.yaml (passed first).
 trial_recorder:
   ros__parameters:
     bag_path: trial_bag
-    n_followers: 4

@@ -1,23 +1,21 @@
-"""Where the shipped policies live: ``models/<cost>/`` in the source tree, or
-``share/formation_control/models/<cost>/`` in an installed (pip or colcon) prefix."""
+"""Where the shipped policies live: ``models/<cost>/`` under the package's share directory
+(colcon, via the ament index), the source tree, or a pip install's prefix
+(``formation_control/resources.py``)."""
 
 from __future__ import annotations
 
-import sys
 from pathlib import Path
 
 from formation_control.avoidance.costs import COSTS
 from formation_control.policy.onnx_policy import CONFIG_FILE, ModelError
+from formation_control.resources import share_dirs
 
 POLICY_PREFIX = "ddpg-"
 POLICY_METHODS = tuple(POLICY_PREFIX + c for c in COSTS)
 
 
 def model_dirs() -> list[Path]:
-    return [
-        Path(__file__).resolve().parents[2] / "models",
-        Path(sys.prefix) / "share" / "formation_control" / "models",
-    ]
+    return [root / "models" for root in share_dirs()]
 
 
 def shipped_model_dir(method: str) -> Path:

@@ -104,3 +104,36 @@ def test_realtime_trial_is_paced_by_the_wall_clock(tmp_path):
     done = float(re.search(r"\[(\d+\.\d+)\] \[sim_world\]: done", log).group(1))
     dt_s = WorldParams().dt_s
     assert done - start >= 0.95 * (steps - 1) * dt_s
+
+
+def test_the_params_files_are_the_trials_one_source(tmp_path):
+    """A value edited in params/world.yaml reaches the navigator node as well as the simulator
+    (the navigator once read only navigator.yaml: nav_* edited for the world did nothing)."""
+    import shutil
+
+    import yaml
+
+    from formation_control.resources import params_dir
+
+    os.environ["ROS_DOMAIN_ID"] = str(120 + os.getpid() % 100)
+    params = tmp_path / "params"
+    shutil.copytree(params_dir(), params)
+    world = yaml.safe_load((params / "world.yaml").read_text())
+    world["/**"]["ros__parameters"].update(nav_v_max_mps=0.2, noise_scale=0.0)
+    (params / "world.yaml").write_text(yaml.safe_dump(world))
+    bag = run_trial(
+        FOLLOWERS,
+        80,
+        SEED,
+        tmp_path / "out",
+        "stream-controller",
+        timeout_s=300,
+        params_dir=params,
+    )
+    fol, nav, _ = trial_arrays(report(bag)[1])
+    dt = WorldParams().dt_s
+    nav_speed = np.linalg.norm(np.diff(nav, axis=0), axis=-1) / dt
+    assert 0.19 < nav_speed.max() <= 0.2 + 1e-6  # the default would reach 0.35 m/s by step 35
+    fol_speed = np.linalg.norm(np.diff(fol, axis=0), axis=-1) / dt
+    # and the simulator's: no process noise (at the paper's, steps of 1-3 m/s show up)
+    assert fol_speed.max() <= 0.25

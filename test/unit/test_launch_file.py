@@ -65,12 +65,14 @@ def test_launch_starts_one_controller_per_follower_with_the_params_files(launch_
     assert all(f"{exe} =" in setup or f"{exe}=" in setup for exe in set(executables))
     for i, node in enumerate(nodes[2:]):
         assert node.kwargs["namespace"] == f"robot_{i}"
-        params_file, overrides = node.kwargs["parameters"]
+        world_file, params_file, overrides = node.kwargs["parameters"]
+        assert Path(world_file) == ROOT / "params" / "world.yaml"
         assert Path(params_file) == ROOT / "params" / "follower_controller.yaml"
         assert "/**/follower_controller" in yaml.safe_load(Path(params_file).read_text())
         assert overrides["robot_index"] == i and overrides["controller"] == "stream-controller"
         assert overrides["slot_angles_deg"] == pytest.approx([0.0, 120.0, 240.0])
     for node in nodes[:2]:
-        params_file, overrides = node.kwargs["parameters"]
+        world_file, params_file, overrides = node.kwargs["parameters"]
+        assert Path(world_file) == ROOT / "params" / "world.yaml"
         assert node.kwargs["name"] in yaml.safe_load(Path(params_file).read_text())
         assert overrides["n_followers"] == 3 and overrides["world_seed"] == 5

@@ -15,35 +15,66 @@ ROOT = Path(__file__).resolve().parents[2]
 PARAMS_DIR = ROOT / "params"
 
 
+KEYS = {"world": "/**", "follower_controller": "/**/follower_controller"}  # else the node's name
+NODE_PARAMS = {
+    "sim_world": SimNodeParams,
+    "follower_controller": ControllerNodeParams,
+    "navigator": NavigatorNodeParams,
+    "trial_recorder": RecorderNodeParams,
+}
+WORLD = field_names(WorldParams)
+
+
 def yaml_section(name):
-    """The node's ros__parameters; the controller's key matches every namespace (/**/name)."""
+    """A file's ros__parameters: world.yaml's reach every node (/**), the controller's every
+    namespace (/**/follower_controller)."""
     doc = yaml.safe_load((PARAMS_DIR / f"{name}.yaml").read_text())
-    return doc["/**/" + name if name == "follower_controller" else name]["ros__parameters"]
+    return doc[KEYS.get(name, name)]["ros__parameters"]
 
 
 def test_yaml_keys_match_dataclasses():
-    assert set(yaml_section("sim_world")) == field_names(WorldParams, SimNodeParams)
-    assert set(yaml_section("follower_controller")) == field_names(ControllerNodeParams)
-    assert set(yaml_section("navigator")) == field_names(NavigatorNodeParams)
-    assert set(yaml_section("trial_recorder")) == field_names(RecorderNodeParams)
+    """world.yaml holds the world; each node's file only what is its own, so that every value
+    the ROS trial uses has one place (the node files name no world key)."""
+    assert set(yaml_section("world")) == WORLD
+    for name, cls in NODE_PARAMS.items():
+        assert set(yaml_section(name)) == field_names(cls) - WORLD, name
+    assert sorted(p.stem for p in PARAMS_DIR.glob("*.yaml")) == sorted(["world", *NODE_PARAMS])
 
 
 def test_yaml_values_are_the_defaults():
-    world = {k: v for k, v in yaml_section("sim_world").items() if k in field_names(WorldParams)}
-    assert from_mapping(WorldParams, world) == WorldParams()
-    sim = {k: v for k, v in yaml_section("sim_world").items() if k in field_names(SimNodeParams)}
-    assert from_mapping(SimNodeParams, sim) == SimNodeParams()
-    assert (
-        from_mapping(ControllerNodeParams, yaml_section("follower_controller"))
-        == ControllerNodeParams()
-    )
-    assert from_mapping(NavigatorNodeParams, yaml_section("navigator")) == NavigatorNodeParams()
-    assert from_mapping(RecorderNodeParams, yaml_section("trial_recorder")) == RecorderNodeParams()
+    assert from_mapping(WorldParams, yaml_section("world")) == WorldParams()
+    defaults = {k: v for k, v in yaml_section("world").items()}
+    for name, cls in NODE_PARAMS.items():
+        shared = {k: defaults[k] for k in field_names(cls) & WORLD}
+        assert from_mapping(cls, {**yaml_section(name), **shared}) == cls(), name
 
 
-def test_every_parameter_has_a_description():
-    for name, (_, s) in param_specs(WorldParams).items():
-        assert s.description, name
+def test_every_parameter_has_a_description_and_a_sane_range():
+    """Every parameter the nodes declare or the trainer takes: a description of its own (not
+    its name) and, for numbers, a range that holds its default."""
+    from formation_control.avoidance.params import AvoidanceParams
+    from formation_control.controllers.stream import StreamControllerParams
+    from formation_control.controllers.tracking import TrackingParams
+    from formation_control.training.config import DDPGConfig, EnvParams
+
+    classes = [
+        WorldParams,
+        *NODE_PARAMS.values(),
+        AvoidanceParams,
+        StreamControllerParams,
+        TrackingParams,
+        DDPGConfig,
+        EnvParams,
+    ]
+    seen = 0
+    for cls in classes:
+        for name, (default, s) in param_specs(cls).items():
+            seen += 1
+            assert len(s.description) > 10 and s.description != name, (cls.__name__, name)
+            if isinstance(default, (int, float)) and not isinstance(default, bool):
+                assert s.min is not None and s.max is not None, (cls.__name__, name)
+                assert s.min <= default <= s.max, (cls.__name__, name)
+    assert seen > 100
 
 
 def test_unknown_key_is_rejected_with_its_name():
