@@ -112,11 +112,13 @@ def test_zero_command_while_inputs_are_stale_and_resume(executor):
         fresh = probe.run(2.0)
         drive = [m for m in fresh if computed(m)]
         assert len(drive) >= 10
-        # at rest, heading +x, its slot 7.1 m straight ahead: full speed ahead, no turn
-        assert np.mean([m.accel.linear.x for m in drive]) > 0.5 * WorldParams().a_max_mps2
-        assert all(abs(m.accel.angular.z) < 0.05 for m in drive), [
-            m.accel.angular.z for m in drive
-        ]
+        # at rest, heading +x, its slot 7.1 m straight ahead: full speed ahead, no hard turn (the
+        # probe's odometry stays at rest, so the policy never sees a turn it starts; the policy
+        # shipped before commanded -0.36 rad/s^2, 90 % of the limit, here)
+        limits = WorldParams()
+        assert np.mean([m.accel.linear.x for m in drive]) > 0.5 * limits.a_max_mps2
+        turns = [abs(m.accel.angular.z) for m in drive]
+        assert max(turns) < 0.5 * limits.beta_max_radps2, turns
         stale = probe.run(
             2.0, skip="odom"
         )  # odom stops: nothing can be computed, odom ages past 0.5 s
