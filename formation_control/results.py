@@ -11,6 +11,7 @@ from formation_control.robustness import existing_section
 from formation_control.rollout import Recording
 from sim_world.metrics import METRIC_KEYS
 
+SEED_DIR = "models/seeds"  # seeds k >= 1 of each cost: models/seeds/<cost>-seed<k>
 GIF_STEPS = 1000  # each GIF shows the first 100 s of the figures' world
 
 PAPER_TABLE2 = {  # Qiu et al., Table 2: tracking error [m], collision rate [%]
@@ -25,7 +26,8 @@ def write_figures(
     img_dir: Path, recordings: dict[str, Recording], dt_s: float, seed: int
 ) -> dict[str, Path]:
     """Fig. 2 (training curves of the shipped policies), Fig. 3 (error over time in world
-    ``seed``) and one GIF per method in that world. Returns {figure name: path}."""
+    ``seed``) and one GIF per method in that world (the other seeds' policies left out).
+    Returns {figure name: path}."""
     from formation_control.plots import animate_episode, plot_error_over_time, plot_training_curves
 
     img_dir.mkdir(parents=True, exist_ok=True)
@@ -39,6 +41,7 @@ def write_figures(
     if logs:
         figures["training"] = img_dir / "training_curves.png"
         plot_training_curves(logs, figures["training"])
+    recordings = {m: r for m, r in recordings.items() if not m.startswith(SEED_DIR + "/")}
     figures["error"] = img_dir / "error_over_time.png"
     plot_error_over_time(
         {m: r.arrays()["error_m"] for m, r in recordings.items()},
@@ -112,9 +115,6 @@ def target_lines(methods: dict[str, dict[str, float]]) -> list[str]:
             *[f"- {'met' if ok else 'NOT met'}: {text}" for text, ok in checks],
         ]
     return lines
-
-
-SEED_DIR = "models/seeds"  # seeds k >= 1 of each cost: models/seeds/<cost>-seed<k>
 
 
 def seed_groups(methods: dict[str, dict[str, float]]) -> dict[str, list[str]]:

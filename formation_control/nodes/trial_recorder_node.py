@@ -1,6 +1,8 @@
 """``trial_recorder``: records a trial's topics to a rosbag2 bag (MCAP) with ``rosbags``.
 
-Messages are written as received (CDR bytes, receive time in the node clock). The bag is
+Messages are written as received: raw subscriptions hand over the CDR bytes, which go into the
+bag untouched (never deserialised and serialised again), stamped with the receive time in the
+node clock. The bag is
 closed on SIGINT/SIGTERM and at shutdown; the count received and written is logged and
 stored beside the bag (``counts.json``) so a test can check nothing was lost. Once every
 subscription has matched a publisher it says so on ``/trial_recorder/ready`` (std_msgs/Bool,
@@ -18,7 +20,6 @@ from rclpy.clock import Clock as RosClock
 from rclpy.clock import ClockType
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
-from rclpy.serialization import serialize_message
 from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import Stores, get_typestore
 from rosgraph_msgs.msg import Clock
@@ -74,7 +75,9 @@ class TrialRecorder(Node):
         for topic, cls, qos in trial_topics(self.p.n_followers):
             conn = self.writer.add_connection(topic, ros_type_name(cls), typestore=typestore)
             self.subs.append(
-                self.create_subscription(cls, topic, lambda msg, c=conn: self.on_msg(c, msg), qos)
+                self.create_subscription(
+                    cls, topic, lambda data, c=conn: self.on_msg(c, data), qos, raw=True
+                )
             )
         self.pub_ready = self.create_publisher(Bool, "/trial_recorder/ready", LATCHED)
         # wall clock: with use_sim_time, sim time stands still until the simulator starts
@@ -89,11 +92,11 @@ class TrialRecorder(Node):
             self.ready_timer.cancel()
             self.get_logger().info("every trial topic matched")
 
-    def on_msg(self, conn, msg) -> None:
+    def on_msg(self, conn, data: bytes) -> None:
         self.received += 1
         if self.closed:
             return
-        self.writer.write(conn, self.get_clock().now().nanoseconds, serialize_message(msg))
+        self.writer.write(conn, self.get_clock().now().nanoseconds, data)
         self.written += 1
 
     def close(self) -> None:
