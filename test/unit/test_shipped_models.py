@@ -49,3 +49,31 @@ def test_the_recorded_command_gives_the_recorded_config(cost):
     argv = shlex.split(config["command"])[1:]  # without "formation-control"
     cfg = train_config(build_parser().parse_args(argv))
     assert json.loads(json.dumps(cfg.to_dict())) == config["training"]["ddpg"]
+
+
+def recipe_of(model) -> dict:
+    """The training config without what may differ between runs of one recipe."""
+    ddpg = json.loads((model / "policy.json").read_text())["training"]["ddpg"]
+    return {**ddpg, "seed": None, "env": {**ddpg["env"], "cost": None}}
+
+
+def test_every_shipped_policy_and_seed_has_the_same_recipe():
+    models = [shipped_model_dir(f"ddpg-{cost}") for cost in COSTS]
+    seeds = sorted((models[0].parent / "seeds").glob("*-seed*"))
+    assert {s.name.rsplit("-seed", 1)[0] for s in seeds} == set(COSTS), [s.name for s in seeds]
+    recipe = recipe_of(models[0])
+    for model in models + seeds:
+        assert recipe_of(model) == recipe, model
+    for model in seeds:
+        config = json.loads((model / "policy.json").read_text())
+        cost, seed = model.name.rsplit("-seed", 1)
+        assert (
+            config["training"]["ddpg"]["seed"] == int(seed)
+            and config["training"]["ddpg"]["env"]["cost"] == cost
+        )
+        assert {f.name for f in model.iterdir()} == {
+            "actor.onnx",
+            "policy.json",
+            "config.json",
+            "log.csv",
+        }
