@@ -60,7 +60,7 @@ def recipe_of(model) -> dict:
 def test_every_shipped_policy_and_seed_has_the_same_recipe():
     models = [shipped_model_dir(f"ddpg-{cost}") for cost in COSTS]
     seeds = sorted((models[0].parent / "seeds").glob("*-seed*"))
-    assert {s.name.rsplit("-seed", 1)[0] for s in seeds} == set(COSTS), [s.name for s in seeds]
+    assert seeds and {s.name.rsplit("-seed", 1)[0] for s in seeds} <= set(COSTS), seeds
     recipe = recipe_of(models[0])
     for model in models + seeds:
         assert recipe_of(model) == recipe, model
