@@ -39,7 +39,7 @@ bench: venv
 
 COSTS := stream apf-risk apf-stop exponential
 
-# Retrain the four shipped policies, seed 0, two at a time on the 2 cores (about 14 min each;
+# Retrain the four shipped policies, seed 0, two at a time on the 2 cores (13-20 min each;
 # the command of each is in models/<cost>/config.json)
 models: venv
 	printf '%s\n' $(COSTS) | xargs -P 2 -I{} $(BIN)/formation-control train --cost {} --seed 0 --out models/{} --overwrite

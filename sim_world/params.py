@@ -144,7 +144,11 @@ class WorldParams:
             value = getattr(self, f.name)
             if s is None or isinstance(value, tuple):
                 continue
-            if (s.min is not None and value < s.min) or (s.max is not None and value > s.max):
+            if (
+                value != value
+                or (s.min is not None and value < s.min)
+                or (s.max is not None and value > s.max)
+            ):  # NaN fails every comparison: refused by the first test
                 raise ValueError(f"parameter {f.name}={value} is outside [{s.min}, {s.max}]")
         if self.slot_angles_deg and len(self.slot_angles_deg) != self.n_followers:
             raise ValueError(

@@ -57,7 +57,7 @@ class EnvParams:
     )
     noise_weights: tuple = spec(
         [0.35, 0.45, 0.2],
-        "Probabilities of the noise profiles noiseless, low, paper in "
+        "Weights (normalised to probabilities) of the noise profiles noiseless, low, paper in "
         "randomised training (the paper's noise, whose errors are 4x larger, would dominate "
         "the reward otherwise)",
     )
@@ -147,6 +147,8 @@ class DDPGConfig:
                 "a residual actor (residual_scale > 0) and the base block in the observation "
                 "(env.base) go together"
             )
+        if not self.hidden or min(self.hidden) < 1:
+            raise ValueError(f"hidden layers need at least one unit each, got {self.hidden}")
         if self.residual_scale > 0.0 and self.head != "tanh":
             raise ValueError(
                 "a residual actor needs the tanh head (use --recipe paper for softmax)"
