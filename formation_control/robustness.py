@@ -148,12 +148,13 @@ def plot_robustness(report: dict, path: Path) -> None:
                     ys,
                     "o-",
                     lw=1.5 if method in (SUBJECT, FLOOR) else 0.8,
-                    label=Path(method).name,
+                    label=method.removeprefix("models/"),
                 )
             ax.set_xticks(range(len(noises)), noises)
             ax.set_ylabel(label)
             if key == "collision_rate_pct":
                 ax.set_yscale("symlog", linthresh=0.01)
+                ax.set_ylim(bottom=0.0)
             else:
                 ax.set_yscale("log")
             ax.yaxis.set_major_formatter(FormatStrFormatter("%g"))
@@ -229,9 +230,7 @@ def encounter_lines(encounters: dict) -> list[str]:
         f"over the last {SETTLE_STEPS} steps [m]; passed (yes) when >= {MIN_CLEARANCE_M} m and "
         f"<= {SLOT_TOLERANCE_M} m.",
         "",
-        "| scene | "
-        + " | ".join(Path(m).name if m.startswith("models/") else m for m in methods)
-        + " |",
+        "| scene | " + " | ".join(m.removeprefix("models/") for m in methods) + " |",
         "| --- | " + " | ".join("---:" for _ in methods) + " |",
     ]
     for scene, per in encounters.items():
