@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from sim_world.params import spec
+from sim_world.params import WorldParams, param_specs, spec
 
 EXECUTORS = ("events", "single")  # rclpy executors of the follower_controller node
 
@@ -67,6 +67,13 @@ class NavigatorNodeParams:
     )
 
 
+def world_spec(name: str, description: str):
+    """A world parameter as a node declares it: ``WorldParams``' default and range (one source),
+    the node's own description of what it does with it."""
+    default, s = param_specs(WorldParams)[name]
+    return spec(default, description, s.min, s.max)
+
+
 @dataclass(frozen=True)
 class ControllerNodeParams:
     robot_index: int = spec(
@@ -78,7 +85,9 @@ class ControllerNodeParams:
         "robot's is entry robot_index; the others estimate e from neighbours while the navigator "
         "is out of range",
     )
-    formation_radius_m: float = spec(2.1, "Slot distance from the navigator [m]", 0.0, 100.0)
+    formation_radius_m: float = world_spec(
+        "formation_radius_m", "Slot distance from the navigator [m]"
+    )
     controller: str = spec(
         "ddpg-stream",
         "A shipped policy (ddpg-stream, ddpg-apf-risk, ddpg-apf-stop, ddpg-exponential), "
@@ -105,23 +114,29 @@ class ControllerNodeParams:
         0.01,
         60.0,
     )
-    dt_s: float = spec(
-        0.1, "Control period used to integrate accelerations into cmd_vel [s]", 1e-3, 1.0
+    dt_s: float = world_spec(
+        "dt_s", "Control period used to integrate accelerations into cmd_vel [s]"
     )
-    v_max_mps: float = spec(0.5, "Robot maximum speed [m/s]", 0.0, 10.0)
-    omega_max_radps: float = spec(0.2, "Robot maximum |yaw rate| [rad/s]", 0.0, 10.0)
-    a_max_mps2: float = spec(0.3125, "Robot maximum |acceleration| [m/s^2]", 0.0, 10.0)
-    beta_max_radps2: float = spec(0.4, "Robot maximum |angular acceleration| [rad/s^2]", 0.0, 10.0)
-    connection_zone_m: float = spec(7.0, "Range of the relative measurements [m]", 0.0, 1000.0)
-    lidar_n_beams: int = spec(120, "Beams the controller resamples every scan to", 1, 4096)
-    lidar_angle_min_deg: float = spec(
-        -180.0, "Angle of the first resampled beam [deg]", -360.0, 360.0
+    v_max_mps: float = world_spec("v_max_mps", "Robot maximum speed [m/s]")
+    omega_max_radps: float = world_spec("omega_max_radps", "Robot maximum |yaw rate| [rad/s]")
+    a_max_mps2: float = world_spec("a_max_mps2", "Robot maximum |acceleration| [m/s^2]")
+    beta_max_radps2: float = world_spec(
+        "beta_max_radps2", "Robot maximum |angular acceleration| [rad/s^2]"
     )
-    lidar_angle_increment_deg: float = spec(
-        3.0, "Angle between resampled beams [deg]", 1e-3, 360.0
+    connection_zone_m: float = world_spec(
+        "connection_zone_m", "Range of the relative measurements [m]"
     )
-    lidar_range_max_m: float = spec(
-        2.0, "Resampled scans ignore returns beyond this [m]", 0.01, 100.0
+    lidar_n_beams: int = world_spec(
+        "lidar_n_beams", "Beams the controller resamples every scan to"
+    )
+    lidar_angle_min_deg: float = world_spec(
+        "lidar_angle_min_deg", "Angle of the first resampled beam [deg]"
+    )
+    lidar_angle_increment_deg: float = world_spec(
+        "lidar_angle_increment_deg", "Angle between resampled beams [deg]"
+    )
+    lidar_range_max_m: float = world_spec(
+        "lidar_range_max_m", "Resampled scans ignore returns beyond this [m]"
     )
 
     def __post_init__(self) -> None:

@@ -116,3 +116,12 @@ def test_docs_list_every_parameter():
         assert make() in (ROOT / "docs" / name).read_text(), (
             f"{name}: run python docs/make_parameter_tables.py"
         )
+
+
+def test_world_keys_a_node_declares_have_the_worlds_default_and_range():
+    world = param_specs(WorldParams)
+    for cls in NODE_PARAMS.values():
+        for name, (default, s) in param_specs(cls).items():
+            if name in world:
+                w_default, w = world[name]
+                assert (default, s.min, s.max) == (w_default, w.min, w.max), (cls.__name__, name)
