@@ -309,8 +309,8 @@ def cmd_demo(args: argparse.Namespace) -> int:
         obstacles=list(trial["obstacles"].values()),
         contacts=contacts,
         slots_m=slots,
-        title=f"ROS trial: {args.controller}, seed {args.seed}, noise '{args.noise}' "
-        f"(process x{scale:g}, lidar {lidar_m:g} m), {args.steps} steps",
+        title=f"ROS trial: {args.controller}, seed {args.seed}, {args.steps} steps\n"
+        f"noise '{args.noise}' (process x{scale:g}, lidar {lidar_m:g} m)",
     )
     print(json.dumps(metrics, indent=2, sort_keys=True))
     print(f"wrote {bag}/, {out}/metrics.json, {out}/trajectories.png")
