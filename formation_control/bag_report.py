@@ -69,10 +69,15 @@ def read_trial(bag: Path) -> dict:
     }
 
 
+def n_followers(trial: dict) -> int:
+    """Followers of a trial: one more than the highest robot index with odometry."""
+    return 1 + max(i for per in trial["followers"].values() for i in per)
+
+
 def trial_arrays(trial: dict) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Matched steps: followers (K, F, 2), navigator (K, 2), and all contact flags (T, F)
     (bit 1 an obstacle, bit 2 another follower)."""
-    n = 1 + max(i for per in trial["followers"].values() for i in per)
+    n = n_followers(trial)
     stamps = sorted(
         t for t, per in trial["followers"].items() if t in trial["navigator"] and len(per) == n
     )
@@ -86,7 +91,7 @@ def trial_arrays(trial: dict) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 def trial_clearances(trial: dict, body_radius_m: float) -> np.ndarray:
     """Clearance of every follower at every stamp with both odometry of all followers and the
     obstacles: (K, F)."""
-    n = 1 + max(i for per in trial["followers"].values() for i in per)
+    n = n_followers(trial)
     out = []
     for t in sorted(trial["obstacles"]):
         per = trial["followers"].get(t, {})

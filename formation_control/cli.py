@@ -211,11 +211,7 @@ def ranged(kind: type, s: ParamSpec, name: str) -> Callable[[str], object]:
             raise argparse.ArgumentTypeError(
                 f"{name} must be {kind.__name__}, got '{text}'"
             ) from None
-        if (
-            value != value
-            or (s.min is not None and value < s.min)
-            or (s.max is not None and value > s.max)
-        ):  # NaN fails every comparison: refused by the first test
+        if not s.allows(value):
             raise argparse.ArgumentTypeError(f"{name}={text} is outside [{s.min}, {s.max}]")
         return value
 

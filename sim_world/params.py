@@ -24,6 +24,14 @@ class ParamSpec:
     min: float | None = None
     max: float | None = None
 
+    def allows(self, value: float) -> bool:
+        """Within [min, max]; NaN never is (it fails every comparison)."""
+        return (
+            value == value
+            and (self.min is None or value >= self.min)
+            and (self.max is None or value <= self.max)
+        )
+
 
 def spec(default: Any, description: str, lo: float | None = None, hi: float | None = None) -> Any:
     """A dataclass field carrying its ROS description and range in ``metadata``."""
@@ -144,11 +152,7 @@ class WorldParams:
             value = getattr(self, f.name)
             if s is None or isinstance(value, tuple):
                 continue
-            if (
-                value != value
-                or (s.min is not None and value < s.min)
-                or (s.max is not None and value > s.max)
-            ):  # NaN fails every comparison: refused by the first test
+            if not s.allows(value):
                 raise ValueError(f"parameter {f.name}={value} is outside [{s.min}, {s.max}]")
         if self.slot_angles_deg and len(self.slot_angles_deg) != self.n_followers:
             raise ValueError(

@@ -99,6 +99,18 @@ def ddpg_update(
     return critic_loss.item(), actor_loss.item(), q.mean().item()
 
 
+def episode_stats(env: FormationVecEnv) -> dict:
+    """Fresh sums of one training episode, for its log row (its profile: what reset drew)."""
+    return {
+        "err": 0.0,
+        "contact": 0.0,
+        "reward": 0.0,
+        "n": 0,
+        "losses": [],
+        "profile": "/".join(env.profile),
+    }
+
+
 def validate(cfg: DDPGConfig, actor: Actor, world: WorldParams) -> list[dict[str, float]]:
     """Mean reward, tracking error and collision rate of the noiseless actor on the validation
     worlds, per validation profile (each the same worlds every time)."""
@@ -198,14 +210,7 @@ def train(
         log = csv.DictWriter(log_file, LOG_FIELDS)
         log.writeheader()
         obs = env.reset()  # (W, F, D)
-        ep = {
-            "err": 0.0,
-            "contact": 0.0,
-            "reward": 0.0,
-            "n": 0,
-            "losses": [],
-            "profile": "/".join(env.profile),
-        }
+        ep = episode_stats(env)
         bar = tqdm(
             range(cfg.total_env_steps),
             desc=f"train {cfg.env.cost}",
@@ -298,14 +303,7 @@ def train(
                         step + 1,
                         updates,
                     )
-                ep = {
-                    "err": 0.0,
-                    "contact": 0.0,
-                    "reward": 0.0,
-                    "n": 0,
-                    "losses": [],
-                    "profile": "/".join(env.profile),
-                }
+                ep = episode_stats(env)
         bar.close()
     wall_s = time.perf_counter() - t0
     save_checkpoint(
