@@ -3,6 +3,10 @@ PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
+# The real ROS 2 command line (ros2 run/launch/topic/param) for the tests, where this machine
+# has it; without it the tests that need it skip and say why
+ROS2_CLI ?= $(firstword $(wildcard ../shared/ros2-cli /work/shared/ros2-cli))
+ROS2_STAMP := $(VENV)/.ros2-cli
 DEMO_OUT ?= runs/demo
 
 .PHONY: venv demo test lint test-unit test-integration bench models seeds clean
@@ -19,6 +23,10 @@ demo: venv
 	rm -rf $(DEMO_OUT)
 	$(BIN)/formation-control demo --followers 4 --steps 1000 --seed 0 --out $(DEMO_OUT)
 
+$(ROS2_STAMP): $(STAMP)
+	@if [ -n "$(ROS2_CLI)" ]; then bash $(ROS2_CLI)/install.sh $(VENV) && touch $@; \
+	else echo "no ros2-cli here (../shared/ros2-cli): the ros2 run/launch tests will skip"; fi
+
 test: lint test-unit test-integration
 
 lint: venv
@@ -28,7 +36,7 @@ lint: venv
 test-unit: venv
 	$(BIN)/pytest -q test/unit
 
-test-integration: venv
+test-integration: venv $(ROS2_STAMP)
 	$(BIN)/pytest -q test/integration
 
 bench: venv

@@ -66,10 +66,10 @@ setup(
     entry_points={
         "console_scripts": [
             "formation-control = formation_control.cli:main",
-            "sim_world = formation_control.nodes.sim_world_node:main",
-            "navigator = formation_control.nodes.navigator_node:main",
-            "follower_controller = formation_control.nodes.follower_controller_node:main",
-            "trial_recorder = formation_control.nodes.trial_recorder_node:main",
+            "sim_world = formation_control.nodes.entry:sim_world",
+            "navigator = formation_control.nodes.entry:navigator",
+            "follower_controller = formation_control.nodes.entry:follower_controller",
+            "trial_recorder = formation_control.nodes.entry:trial_recorder",
         ],
     },
 )

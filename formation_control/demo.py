@@ -22,8 +22,8 @@ from formation_control import resources
 from formation_control.profiles import NOISE_PROFILES
 
 
-def node_cmd(module: str, *ros_args: str) -> list[str]:
-    return [sys.executable, "-m", f"formation_control.nodes.{module}", "--ros-args", *ros_args]
+def node_cmd(node: str, *ros_args: str) -> list[str]:
+    return [sys.executable, "-m", "formation_control.nodes.entry", node, "--ros-args", *ros_args]
 
 
 def run_trial(
@@ -82,14 +82,14 @@ def run_trial(
         start(
             "trial_recorder",
             node_cmd(
-                "trial_recorder_node",
+                "trial_recorder",
                 *ros_args("/trial_recorder", "trial_recorder.yaml", recorder),
             ),
         )
         navigator = {**world, "world_seed": seed}
         start(
             "navigator",
-            node_cmd("navigator_node", *ros_args("/navigator", "navigator.yaml", navigator)),
+            node_cmd("navigator", *ros_args("/navigator", "navigator.yaml", navigator)),
         )
         for i in range(followers):
             follower = {
@@ -101,7 +101,7 @@ def run_trial(
             start(
                 f"robot_{i}",
                 node_cmd(
-                    "follower_controller_node",
+                    "follower_controller",
                     "-r",
                     f"__ns:=/robot_{i}",
                     *ros_args(
@@ -120,7 +120,7 @@ def run_trial(
         }
         start(
             "sim_world",
-            node_cmd("sim_world_node", *ros_args("/sim_world", "sim_world.yaml", sim_world)),
+            node_cmd("sim_world", *ros_args("/sim_world", "sim_world.yaml", sim_world)),
         )
         sim = procs["sim_world"]
         t0 = time.monotonic()

@@ -2,4 +2,4 @@
 # RecorderNodeParams). n_followers comes from params/world.yaml (passed first).
 trial_recorder:
   ros__parameters:
-    bag_path: trial_bag
+    bag_path: ""

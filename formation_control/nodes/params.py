@@ -48,7 +48,9 @@ class SimNodeParams:
 @dataclass(frozen=True)
 class RecorderNodeParams:
     bag_path: str = spec(
-        "trial_bag", "Directory of the rosbag2 bag to write (MCAP); must not exist"
+        "",
+        "Directory of the rosbag2 bag to write (MCAP); must not exist; empty = "
+        "trial_YYYY_MM_DD-HH_MM_SS in the working directory",
     )
     n_followers: int = spec(4, "Followers whose topics are recorded", 1, 32)
 

@@ -11,6 +11,9 @@ from rclpy.executors import Executor, ExternalShutdownException, SingleThreadedE
 from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.signals import SignalHandlerOptions
+
+from formation_control.nodes.stop import STOP
 
 RELIABLE = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE)
 LATCHED = QoSProfile(
@@ -24,14 +27,11 @@ def make_executor(kind: str) -> Executor:
     return EventsExecutor() if kind == "events" else SingleThreadedExecutor()
 
 
-def spin(node: Node, executor: Executor | None) -> None:
-    """``rclpy.spin``; with an executor, its ``spin_once`` in a loop: in Jazzy (rclpy 7.1.5)
-    ``EventsExecutor.spin()`` busy-loops a core after SIGINT instead of returning."""
-    if executor is None:
-        rclpy.spin(node)
-        return
+def spin(node: Node, executor: Executor) -> None:
+    """``executor.spin_once`` in a loop until a stop request or an external shutdown (also:
+    in Jazzy, rclpy 7.1.5, ``EventsExecutor.spin()`` busy-loops a core after SIGINT)."""
     executor.add_node(node)
-    while rclpy.ok():
+    while rclpy.ok() and not STOP.received:
         executor.spin_once(timeout_sec=0.1)
 
 
@@ -42,30 +42,33 @@ def run_node(
     before_destroy: Callable[[Node], None] | None = None,
     executor_of: Callable[[Node], Executor] | None = None,
 ) -> None:
-    """Spin a node until shutdown (on ``executor_of(node)`` if given); exit 2 with a one-line
-    reason on a bad parameter while starting (rclpy's range and type checks, or our ValueError,
-    ModelError included), or with the code of a SystemExit the node raised. An error while
-    spinning is a bug: it keeps its traceback.
+    """Spin a node until SIGINT/SIGTERM (``STOP``) or shutdown, on ``executor_of(node)`` if
+    given, else a SingleThreadedExecutor; exit 0 then, whatever the signals.
+
+    Exit 2 with a one-line reason on a bad parameter while starting (rclpy's range and type
+    checks, or our ValueError, ModelError included), or with the code of a SystemExit the
+    node raised. An error while spinning is a bug: it keeps its traceback.
 
     Everything made while starting (modules, the model) is frozen out of the garbage
     collector: a full collection then no longer scans it. Unfrozen, one full collection in a
     process running the controller's step took 28 ms (measured), over five times the 5 ms
     scan -> cmd target."""
-    rclpy.init(args=args)  # rclpy turns SIGINT and SIGTERM into a shutdown
+    STOP.install()  # done already when started by an entry point (formation_control.nodes.entry)
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     node = None
     executor = None
     code = 0
     try:
         try:
             node = make_node()
-            executor = executor_of(node) if executor_of is not None else None
+            executor = executor_of(node) if executor_of is not None else SingleThreadedExecutor()
         except (ValueError, ParameterException) as exc:  # a bad parameter or model, at start only
             print(f"{name}: error: {exc}", flush=True)
             code = 2
         else:
             gc.freeze()
             spin(node, executor)
-    except (KeyboardInterrupt, ExternalShutdownException):
+    except ExternalShutdownException:
         pass
     except SystemExit as exc:
         code = int(exc.code or 0)

@@ -12,9 +12,10 @@ transient local), so that a lockstep simulator can wait and the bag misses no st
 from __future__ import annotations
 
 import json
+import time
 from pathlib import Path
 
-from geometry_msgs.msg import AccelStamped, Twist
+from geometry_msgs.msg import AccelStamped, PoseStamped, Twist
 from nav_msgs.msg import Odometry
 from rclpy.clock import Clock as RosClock
 from rclpy.clock import ClockType
@@ -34,11 +35,18 @@ from formation_control.nodes.runner import LATCHED, run_node
 RELIABLE = QoSProfile(depth=200, reliability=ReliabilityPolicy.RELIABLE)
 
 
+# Recorded but not waited for: a user's goal may never come.
+OPTIONAL_TOPICS = ("/navigator/goal",)
+
+
 def trial_topics(n_followers: int) -> list[tuple[str, type, QoSProfile]]:
+    """Every topic of the trial (docs/INTERFACES.md), with the QoS it is subscribed with."""
     topics = [
         ("/clock", Clock, RELIABLE),
         ("/navigator/odom", Odometry, RELIABLE),
         ("/navigator/bearings", MarkerArray, RELIABLE),
+        ("/navigator/antenna", MarkerArray, RELIABLE),
+        ("/navigator/goal", PoseStamped, RELIABLE),
         ("/world/contacts", UInt8MultiArray, RELIABLE),
         ("/world/markers", MarkerArray, RELIABLE),
     ]
@@ -49,8 +57,15 @@ def trial_topics(n_followers: int) -> list[tuple[str, type, QoSProfile]]:
             (f"/robot_{i}/cmd_accel", AccelStamped, RELIABLE),
             (f"/robot_{i}/cmd_vel", Twist, RELIABLE),
             (f"/robot_{i}/relative_agents", MarkerArray, RELIABLE),
+            (f"/robot_{i}/cylinders", MarkerArray, RELIABLE),
         ]
     return topics
+
+
+def default_bag_path() -> Path:
+    """``trial_YYYY_MM_DD-HH_MM_SS`` in the working directory, as ``ros2 bag record`` names
+    its bags."""
+    return Path(time.strftime("trial_%Y_%m_%d-%H_%M_%S"))
 
 
 def ros_type_name(cls: type) -> str:
@@ -62,7 +77,7 @@ class TrialRecorder(Node):
     def __init__(self) -> None:
         super().__init__("trial_recorder")
         self.p = declare(self, RecorderNodeParams)
-        path = Path(self.p.bag_path)
+        path = Path(self.p.bag_path) if self.p.bag_path else default_bag_path()
         if path.exists():
             raise ValueError(f"bag path {path} already exists")
         typestore = get_typestore(Stores.ROS2_JAZZY)
@@ -71,14 +86,14 @@ class TrialRecorder(Node):
         self.path = path
         self.received = self.written = 0
         self.closed = False
-        self.subs = []
+        self.required = []  # the subscriptions the trial must match before it starts
         for topic, cls, qos in trial_topics(self.p.n_followers):
             conn = self.writer.add_connection(topic, ros_type_name(cls), typestore=typestore)
-            self.subs.append(
-                self.create_subscription(
-                    cls, topic, lambda data, c=conn: self.on_msg(c, data), qos, raw=True
-                )
+            sub = self.create_subscription(
+                cls, topic, lambda data, c=conn: self.on_msg(c, data), qos, raw=True
             )
+            if topic not in OPTIONAL_TOPICS:
+                self.required.append(sub)
         self.pub_ready = self.create_publisher(Bool, "/trial_recorder/ready", LATCHED)
         # wall clock: with use_sim_time, sim time stands still until the simulator starts
         self.ready_timer = self.create_timer(
@@ -87,7 +102,7 @@ class TrialRecorder(Node):
         self.get_logger().info(f"recording to {path}")
 
     def check_ready(self) -> None:
-        if all(sub.get_publisher_count() > 0 for sub in self.subs):
+        if all(sub.get_publisher_count() > 0 for sub in self.required):
             self.pub_ready.publish(Bool(data=True))
             self.ready_timer.cancel()
             self.get_logger().info("every trial topic matched")

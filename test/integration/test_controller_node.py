@@ -8,6 +8,7 @@ import shutil
 import signal
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -135,3 +136,28 @@ def test_zero_command_while_inputs_are_stale_and_resume(executor):
         out, _ = proc.communicate(timeout=20)
     assert proc.returncode == 0, out
     assert "inputs stale: publishing zero commands" in out
+
+
+@pytest.mark.parametrize("when", ["starting", "running"])
+def test_two_sigints_end_the_node_quietly(when):
+    """A terminal's Ctrl-C and a supervisor's SIGINT, 2 ms apart, while the node still imports
+    and loads its model or once it runs: exit 0, no traceback."""
+    script = Path(sys.executable).with_name("follower_controller")
+    node = subprocess.Popen(
+        ["env", "--default-signal=INT", str(script)],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
+        start_new_session=True,
+    )
+    if when == "running":
+        for line in node.stdout:
+            if "inputs stale" in line:
+                break
+    else:
+        time.sleep(0.3)
+    node.send_signal(signal.SIGINT)
+    time.sleep(0.002)
+    node.send_signal(signal.SIGINT)
+    out, _ = node.communicate(timeout=30)
+    assert node.returncode == 0 and "Traceback" not in out, out

@@ -1,0 +1,38 @@
+"""SIGINT and SIGTERM as a request to stop, for the nodes (standard library only: it is
+installed before a node imports anything heavy).
+
+rclpy's own handlers, which shut the context down at once, are not installed
+(``runner.run_node``): the spin loop sees the request within 0.1 s and the node is torn down
+on a live context, so nothing publishes on an invalid one and the recorder's last log line
+still reaches /rosout. The first signal sets both to be ignored, so further ones, however
+close together (a terminal's Ctrl-C and launch's own SIGINT reach a node milliseconds apart),
+interrupt neither teardown nor the interpreter's exit (where Python would restore the default
+action and the process would die of the signal: exit -2).
+"""
+
+from __future__ import annotations
+
+import signal
+
+SIGNALS = (signal.SIGINT, signal.SIGTERM)
+
+
+class StopSignals:
+    def __init__(self) -> None:
+        self.received = False
+        self.installed = False
+
+    def __call__(self, signum: int, frame: object) -> None:
+        self.received = True
+        for sig in SIGNALS:
+            signal.signal(sig, signal.SIG_IGN)
+
+    def install(self) -> None:
+        """Once per process: after a signal, installing again would undo the ignoring."""
+        if not self.installed:
+            self.installed = True
+            for sig in SIGNALS:
+                signal.signal(sig, self)
+
+
+STOP = StopSignals()

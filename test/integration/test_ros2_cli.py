@@ -1,0 +1,197 @@
+"""The ROS user's path, with the real ROS 2 command line (../shared/ros2-cli, installed into
+the venv by ``make test``): ``colcon build`` into a temporary workspace, then, from its
+``install/setup.bash``, ``ros2 run``, ``ros2 param describe`` and ``ros2 launch``, stopped
+as a terminal stops them (SIGINT to the process group)."""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from dataclasses import fields
+from pathlib import Path
+
+import pytest
+
+from formation_control.nodes.params import ControllerNodeParams
+
+ROOT = Path(__file__).resolve().parents[2]
+BIN = Path(sys.executable).parent
+ENV_SH = BIN / "ros2-env.sh"
+TWIST = "geometry_msgs/msg/Twist"
+
+pytestmark = pytest.mark.skipif(
+    not (BIN / "ros2").exists() or not ENV_SH.exists(),
+    reason="the real ros2 command line is not in this venv: `make test` installs it from "
+    "../shared/ros2-cli where this machine has that folder",
+)
+
+
+def env_for(tmp: Path) -> dict[str, str]:
+    """The test session's DDS domain (conftest.py); this test's own logs and temporary files
+    (launch_ros leaves a params file in the temp folder per node)."""
+    for sub in ("ros", "tmp"):
+        (tmp / sub).mkdir(exist_ok=True)
+    return {
+        **os.environ,
+        "ROS_LOG_DIR": str(tmp / "ros" / "log"),
+        "ROS_HOME": str(tmp / "ros"),
+        "TMPDIR": str(tmp / "tmp"),
+    }
+
+
+def sourced(workspace: Path, command: str) -> list[str]:
+    """``command`` in a shell that sourced the workspace, as a user's terminal would."""
+    setup = workspace / "install" / "setup.bash"
+    return ["bash", "-c", f"set +u; source {ENV_SH}; source {setup}; exec {command}"]
+
+
+@pytest.fixture(scope="module")
+def workspace(tmp_path_factory) -> Path:
+    ws = tmp_path_factory.mktemp("ws")
+    shutil.copytree(
+        ROOT,
+        ws / "src" / "formation_control",
+        ignore=shutil.ignore_patterns(
+            ".venv", ".git", "runs", "build", "install", "log", "*.egg-info", "__pycache__"
+        ),
+    )
+    done = subprocess.run(
+        ["bash", "-c", f"source {ENV_SH}; colcon build --base-paths src"],
+        cwd=ws,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert done.returncode == 0, done.stdout + done.stderr
+    return ws
+
+
+def start(cmd: list[str], cwd: Path, env: dict, log: Path) -> subprocess.Popen:
+    """In a session of its own with SIGINT at its default: the process group a terminal makes
+    (a plain background job would start with SIGINT ignored)."""
+    return subprocess.Popen(
+        ["env", "--default-signal=INT", *cmd],
+        cwd=cwd,
+        env=env,
+        stdout=log.open("w"),
+        stderr=subprocess.STDOUT,
+        start_new_session=True,
+    )
+
+
+def wait_for(log: Path, text: str, proc: subprocess.Popen, timeout_s: float) -> None:
+    deadline = time.monotonic() + timeout_s
+    while text not in log.read_text(errors="replace"):
+        assert proc.poll() is None, f"exited {proc.returncode} before '{text}':\n{log.read_text()}"
+        assert time.monotonic() < deadline, f"no '{text}' in {timeout_s} s:\n{log.read_text()}"
+        time.sleep(0.2)
+
+
+def ctrl_c(proc: subprocess.Popen, timeout_s: float = 30.0) -> int:
+    """SIGINT to the whole process group, as Ctrl-C in a terminal; the exit code."""
+    os.killpg(proc.pid, signal.SIGINT)
+    return proc.wait(timeout=timeout_s)
+
+
+def group_alive(pgid: int) -> list[str]:
+    """Command lines of the processes still in this process group."""
+    alive = []
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            fields = stat.read_text().rsplit(")", 1)[1].split()
+            cmdline = (stat.parent / "cmdline").read_bytes()
+        except (FileNotFoundError, ProcessLookupError):
+            continue
+        if int(fields[2]) == pgid and fields[0] != "Z":
+            alive.append(cmdline.replace(b"\0", b" ").decode(errors="replace"))
+    return alive
+
+
+def test_ros2_run_follower_publishes_zero_commands_and_describes_params(workspace, tmp_path):
+    env = env_for(tmp_path)
+    log = tmp_path / "run.log"
+    node = start(
+        sourced(workspace, "ros2 run formation_control follower_controller"), tmp_path, env, log
+    )
+    try:
+        wait_for(log, "inputs stale: publishing zero commands", node, 60)
+        echo = subprocess.run(
+            sourced(workspace, "ros2 topic echo --once --no-daemon /cmd_vel " + TWIST),
+            env=env,
+            capture_output=True,
+            text=True,
+            timeout=60,
+        )
+        assert echo.returncode == 0, echo.stdout + echo.stderr
+        assert "linear:\n  x: 0.0" in echo.stdout, echo.stdout
+        describe = subprocess.run(
+            sourced(
+                workspace,
+                "ros2 param describe --no-daemon --spin-time 3 /follower_controller "
+                "data_timeout_s controller",
+            ),
+            env=env,
+            capture_output=True,
+            text=True,
+            timeout=60,
+        )
+        out = describe.stdout
+        assert describe.returncode == 0, out + describe.stderr
+        specs = {f.name: f.metadata["spec"] for f in fields(ControllerNodeParams)}
+        timeout, controller = specs["data_timeout_s"], specs["controller"]
+        assert f"Description: {timeout.description}" in out, out
+        assert f"Min value: {timeout.min}" in out and f"Max value: {timeout.max}" in out, out
+        assert f"Description: {controller.description}" in out, out
+    finally:
+        code = ctrl_c(node)
+    text = log.read_text()
+    assert code == 0 and "Traceback" not in text, text
+    assert "ddpg-stream" in text  # the default controller, its model found in the install
+
+
+def test_ros2_launch_runs_its_steps_and_records_a_bag(workspace, tmp_path):
+    env = env_for(tmp_path)
+    bag = tmp_path / "bag"
+    log = tmp_path / "launch.log"
+    cmd = "ros2 launch formation_control formation.launch.py followers:=2 steps:=100"
+    cmd += f" bag_path:={bag}"
+    proc = start(sourced(workspace, cmd), tmp_path, env, log)
+    code = proc.wait(timeout=180)
+    text = log.read_text()
+    assert code == 0 and "Traceback" not in text, text
+    assert not group_alive(proc.pid)
+    report = subprocess.run(
+        [str(BIN / "formation-control"), "bag-report", str(bag)],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert report.returncode == 0, report.stderr
+    counts = json.loads(report.stdout)["messages"]
+    for i in range(2):  # the simulator's 100 steps, every one recorded
+        for topic in ("scan", "odom", "cmd_accel", "cmd_vel", "relative_agents", "cylinders"):
+            assert counts[f"/robot_{i}/{topic}"] == 100, counts
+    for topic in ("/clock", "/navigator/odom", "/navigator/antenna", "/world/contacts"):
+        assert counts[topic] == 100, counts
+
+
+def test_ctrl_c_stops_a_launched_trial_quietly(workspace, tmp_path):
+    env = env_for(tmp_path)
+    bag = tmp_path / "bag"
+    log = tmp_path / "launch.log"
+    cmd = f"ros2 launch formation_control formation.launch.py followers:=2 bag_path:={bag}"
+    proc = start(sourced(workspace, cmd), tmp_path, env, log)
+    try:
+        wait_for(log, "step 100 done", proc, 120)
+    finally:
+        code = ctrl_c(proc)
+    text = log.read_text()
+    assert code == 0, text
+    assert "Traceback" not in text and "exit code" not in text, text  # every node ended with 0
+    assert not group_alive(proc.pid)
+    assert json.loads((bag / "counts.json").read_text())["written"] > 0
