@@ -3,7 +3,9 @@
 Step k pairs every follower's ``odom`` stamped t_k with ``/navigator/odom`` stamped t_k
 (the navigator publishes its state for t_{k+1} after step k); ``/world/contacts`` gives the
 contact flags of every step (bit 1 an obstacle, bit 2 another follower), and the obstacle
-markers of ``/world/markers`` stamped t_k the obstacles for the clearance at t_k.
+markers of ``/world/markers`` stamped t_k the obstacles for the clearance at t_k. The virtual
+cylinders of ``robot_<i>/cylinders`` (in the robot's base_link) are placed in the world with
+that robot's odometry of the same stamp.
 """
 
 from __future__ import annotations
@@ -25,13 +27,21 @@ def _stamp(msg) -> int:
     return int(msg.header.stamp.sec) * 1_000_000_000 + int(msg.header.stamp.nanosec)
 
 
+def _robot(topic: str) -> int:
+    """i of /robot_<i>/..."""
+    return int(topic.split("/")[1].split("_")[1])
+
+
 def read_trial(bag: Path) -> dict:
     """Positions per stamp:
-    ``{"followers": {stamp: {i: (x, y)}}, "navigator": {stamp: (x, y)}, "contacts": [...]}``
-    plus message counts per topic."""
+    ``{"followers": {stamp: {i: (x, y)}}, "navigator": {stamp: (x, y)}, "contacts": [...]}``,
+    the followers' headings ``{stamp: {i: yaw}}``, the obstacles, the virtual cylinders
+    ``[(stamp, i, x, y, r)]`` in base_link, plus message counts per topic."""
     if not Path(bag).exists():
         raise FileNotFoundError(f"no bag at {bag}")
     followers: dict[int, dict[int, tuple]] = defaultdict(dict)
+    yaw: dict[int, dict[int, float]] = defaultdict(dict)
+    cylinders: list[tuple] = []
     navigator: dict[int, tuple] = {}
     obstacles: dict[int, list[tuple]] = {}  # stamp -> [(x, y, radius)] of the present obstacles
     contacts: list[list[int]] = []
@@ -39,9 +49,19 @@ def read_trial(bag: Path) -> dict:
     with AnyReader([Path(bag)], default_typestore=get_typestore(Stores.ROS2_JAZZY)) as reader:
         for conn, _, raw in reader.messages():
             counts[conn.topic] += 1
-            if conn.topic.endswith("/odom") or conn.topic in ("/world/contacts", "/world/markers"):
+            if conn.topic.endswith(("/odom", "/cylinders")) or conn.topic in (
+                "/world/contacts",
+                "/world/markers",
+            ):
                 msg = reader.deserialize(raw, conn.msgtype)
-                if conn.topic == "/world/markers":
+                if conn.topic.endswith("/cylinders"):
+                    cylinders += [
+                        (_stamp(mk), _robot(conn.topic), mk.pose.position.x, mk.pose.position.y)
+                        + (mk.scale.x / 2,)
+                        for mk in msg.markers
+                        if mk.action == 0  # ADD: that side is avoiding
+                    ]
+                elif conn.topic == "/world/markers":
                     present = [
                         mk for mk in msg.markers if mk.ns == "obstacles" and mk.action == 0
                     ]  # 0 = ADD
@@ -55,13 +75,16 @@ def read_trial(bag: Path) -> dict:
                 elif conn.topic == "/world/contacts":
                     contacts.append(list(msg.data))
                 else:
-                    i = int(conn.topic.split("/")[1].split("_")[1])
+                    i, q = _robot(conn.topic), msg.pose.pose.orientation
                     followers[_stamp(msg)][i] = (
                         msg.pose.pose.position.x,
                         msg.pose.pose.position.y,
                     )
+                    yaw[_stamp(msg)][i] = 2.0 * np.arctan2(q.z, q.w)  # planar: about z only
     return {
         "followers": dict(followers),
+        "yaw": dict(yaw),
+        "cylinders": cylinders,
         "navigator": navigator,
         "obstacles": obstacles,
         "contacts": contacts,
@@ -86,6 +109,18 @@ def trial_arrays(trial: dict) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     )
     nav = np.array([trial["navigator"][t] for t in stamps]).reshape(-1, 2)
     return fol, nav, np.array(trial["contacts"], dtype=np.uint8).reshape(-1, n)
+
+
+def trial_cylinders(trial: dict) -> np.ndarray:
+    """The virtual cylinders in the world frame, (N, 4): x, y, radius [m] and the robot index,
+    each placed with its robot's odometry of the same stamp (those without one left out)."""
+    out = []
+    for t, i, x, y, r in trial["cylinders"]:
+        if i in trial["yaw"].get(t, {}):
+            px, py = trial["followers"][t][i]
+            c, s = np.cos(trial["yaw"][t][i]), np.sin(trial["yaw"][t][i])
+            out.append((px + c * x - s * y, py + s * x + c * y, r, i))
+    return np.array(out, dtype=float).reshape(-1, 4)
 
 
 def trial_clearances(trial: dict, body_radius_m: float) -> np.ndarray:

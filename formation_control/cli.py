@@ -263,7 +263,7 @@ def spec_values(args: argparse.Namespace, cls: type, skip: set[str] = frozenset(
 
 
 def cmd_demo(args: argparse.Namespace) -> int:
-    from formation_control.bag_report import report, trial_arrays
+    from formation_control.bag_report import report, trial_arrays, trial_cylinders
     from formation_control.demo import run_trial
     from formation_control.plots import plot_trial
     from formation_control.profiles import NOISE_PROFILES
@@ -305,6 +305,7 @@ def cmd_demo(args: argparse.Namespace) -> int:
         obstacles=list(trial["obstacles"].values()),
         contacts=contacts,
         slots_m=slots,
+        cylinders=trial_cylinders(trial),
         title=f"ROS trial: {args.controller}, seed {args.seed}, {args.steps} steps\n"
         f"noise '{args.noise}' (process x{scale:g}, lidar {lidar_m:g} m)",
     )

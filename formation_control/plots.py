@@ -89,8 +89,11 @@ def plot_trial(
     obstacles: list | None = None,
     contacts: np.ndarray | None = None,
     slots_m: np.ndarray | None = None,
+    cylinders: np.ndarray | None = None,
 ) -> None:
     """Paths of a recorded trial: followers (K, F, 2) and navigator (K, 2) at matched stamps;
+    the virtual cylinders the followers avoided (``cylinders`` (N, 4): world x, y, radius,
+    robot index) as thin circles in the robot's colour;
     every obstacle position the trial had (``obstacles``: lists of (x, y, r), one per stamp;
     a respawned obstacle shows where it was and where it went), contacts (K, F) (nonzero = in
     contact after that step) as red crosses, and the slots around the navigator's last position."""
@@ -101,8 +104,15 @@ def plot_trial(
         )
         _obstacle_patches(ax, seen, color="0.6", alpha=0.7)
     ax.plot(*navigator_m.T, "k--", lw=1, label="navigator")
+    colours = []
     for i in range(followers_m.shape[1]):
-        ax.plot(*followers_m[:, i].T, lw=1, label=f"robot_{i}")
+        colours.append(ax.plot(*followers_m[:, i].T, lw=1, label=f"robot_{i}")[0].get_color())
+    if cylinders is not None and len(cylinders):
+        for x, y, r, i in cylinders:
+            ax.add_patch(
+                plt.Circle((x, y), r, fill=False, lw=0.5, alpha=0.3, color=colours[int(i)])
+            )
+        ax.plot([], [], "o", mfc="none", mec="0.3", label=f"virtual cylinders ({len(cylinders)})")
     if contacts is not None and len(followers_m):
         hits = np.argwhere(contacts[: len(followers_m)] != 0)
         if len(hits):

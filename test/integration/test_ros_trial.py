@@ -48,7 +48,9 @@ def test_bag_has_every_topic_with_consistent_counts(trial):
         assert counts[f"/robot_{i}/relative_agents"] == STEPS
         assert counts[f"/robot_{i}/cmd_accel"] >= STEPS
         assert counts[f"/robot_{i}/cmd_vel"] >= STEPS
+        assert counts[f"/robot_{i}/cylinders"] == STEPS  # the recorder subscribes
     assert counts["/world/contacts"] == STEPS
+    assert counts["/navigator/antenna"] == STEPS
     assert counts["/navigator/odom"] == STEPS
     written = json.loads((bag / "counts.json").read_text())
     assert written["received"] == written["written"] == sum(counts.values())
