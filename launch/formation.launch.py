@@ -54,6 +54,18 @@ ARGUMENTS = [  # name, default, description, choices (None: any value)
 ]
 
 
+def _end_launch(name: str):
+    """on_exit of a required node: the launch ends; with exit 1 and the node's code in its
+    last line if the node failed (launch turns an exception here into shutdown and exit 1)."""
+
+    def handler(event, context):
+        if event.returncode != 0:
+            raise RuntimeError(f"{name} exited with code {event.returncode}")
+        return [Shutdown(reason=f"{name} finished")]
+
+    return handler
+
+
 def _arg(context, name: str) -> str:
     return LaunchConfiguration(name).perform(context)
 
@@ -94,7 +106,9 @@ def nodes(context) -> list[Node]:
             parameters=[*files(f"{executable}.yaml"), values],
             output="screen",
             emulate_tty=True,
-            on_exit=Shutdown(reason=f"{executable} exited") if required else None,
+            on_exit=_end_launch(f"{kwargs['namespace']}/{executable}".lstrip("/"))
+            if required
+            else None,
             **kwargs,
         )
 

@@ -80,4 +80,5 @@ def run_node(
                 before_destroy(node)
             node.destroy_node()
         rclpy.try_shutdown()
+        STOP.ignore()
     raise SystemExit(code)

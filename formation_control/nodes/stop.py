@@ -24,6 +24,12 @@ class StopSignals:
 
     def __call__(self, signum: int, frame: object) -> None:
         self.received = True
+        self.ignore()
+
+    @staticmethod
+    def ignore() -> None:
+        """From now on; also called by a node about to exit, so that a signal arriving while
+        the interpreter finalises (which restores the default action) cannot kill it."""
         for sig in SIGNALS:
             signal.signal(sig, signal.SIG_IGN)
 

@@ -195,3 +195,17 @@ def test_ctrl_c_stops_a_launched_trial_quietly(workspace, tmp_path):
     assert "Traceback" not in text and "exit code" not in text, text  # every node ended with 0
     assert not group_alive(proc.pid)
     assert json.loads((bag / "counts.json").read_text())["written"] > 0
+
+
+def test_a_node_that_fails_ends_the_launch_with_its_reason(workspace, tmp_path):
+    log = tmp_path / "launch.log"
+    cmd = "ros2 launch formation_control formation.launch.py followers:=2 record:=false"
+    proc = start(
+        sourced(workspace, f"{cmd} model_dir:=/nonexistent"), tmp_path, env_for(tmp_path), log
+    )
+    code = proc.wait(timeout=120)
+    text = log.read_text()
+    assert code == 1, text
+    assert "follower_controller: error: no policy config at /nonexistent" in text, text
+    assert "follower_controller exited with code 2" in text and "Traceback" not in text, text
+    assert not group_alive(proc.pid)
