@@ -64,6 +64,8 @@ def latency_s(controller: str, seconds: float) -> np.ndarray:
             "__ns:=/robot_0",
             "-p",
             f"controller:={controller}",
+            "-p",
+            "sync:=lockstep",  # a command per input set, stamped with it: the latency is exact
         ],
         stdout=subprocess.DEVNULL,
         stderr=subprocess.DEVNULL,

@@ -128,7 +128,12 @@ def nodes(context) -> list[Node]:
     if record:
         bag = {"n_followers": n, "bag_path": _arg(context, "bag_path"), "use_sim_time": sim_time}
         out.append(node("trial_recorder", bag))
-    follower = {"slot_angles_deg": slots, "controller": _arg(context, "controller")}
+    lockstep = _arg(context, "mode") == "lockstep"
+    follower = {
+        "slot_angles_deg": slots,
+        "controller": _arg(context, "controller"),
+        "sync": "lockstep" if lockstep else "timer",  # a robot's timer in real time
+    }
     if _arg(context, "model_dir"):
         follower["model_dir"] = _arg(context, "model_dir")
     for i in range(n):

@@ -11,4 +11,10 @@
     model_dir: ""
     avoidance_backend: python
     executor: events
-    data_timeout_s: 0.5
+    sync: timer
+    scan_max_age_s: 0.5
+    odom_max_age_s: 0.5
+    bearings_max_age_s: 0.5
+    relative_max_age_s: 0.5
+    stop_hold_s: 0.0
+    cmd_vel_stamped: false

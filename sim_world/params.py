@@ -18,11 +18,14 @@ import yaml
 
 @dataclass(frozen=True)
 class ParamSpec:
-    """Description and allowed range of one parameter (what a ROS node declares)."""
+    """Description and allowed range of one parameter (what a ROS node declares); ``dynamic``:
+    a node takes a new value while it runs (``ros2 param set``), else the parameter is
+    read-only there."""
 
     description: str
     min: float | None = None
     max: float | None = None
+    dynamic: bool = False
 
     def allows(self, value: float) -> bool:
         """Within [min, max]; NaN never is (it fails every comparison)."""
@@ -33,9 +36,15 @@ class ParamSpec:
         )
 
 
-def spec(default: Any, description: str, lo: float | None = None, hi: float | None = None) -> Any:
+def spec(
+    default: Any,
+    description: str,
+    lo: float | None = None,
+    hi: float | None = None,
+    dynamic: bool = False,
+) -> Any:
     """A dataclass field carrying its ROS description and range in ``metadata``."""
-    meta = {"spec": ParamSpec(description, lo, hi)}
+    meta = {"spec": ParamSpec(description, lo, hi, dynamic)}
     if isinstance(default, (list, tuple)):
         return field(default_factory=lambda: tuple(default), metadata=meta)
     return field(default=default, metadata=meta)

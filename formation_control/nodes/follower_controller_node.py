@@ -3,20 +3,26 @@
 Subscribes ``scan`` (any LaserScan geometry, resampled to the controller's), ``odom``,
 ``relative_agents`` and ``/navigator/bearings``; runs stream avoidance and a controller
 (the core's, for W = F = 1: a shipped ONNX policy through ONNX Runtime, or a classical one);
-publishes ``cmd_accel`` (AccelStamped: the paper's inputs),
-``cmd_vel`` (Twist: accelerations integrated over dt and clipped to the limits) and its
-virtual cylinders (``cylinders``, MarkerArray). A step runs when scan, odom, relative and
-bearings of the same stamp have arrived; a zero command goes out while any of them is older
-than ``data_timeout_s``. Spins rclpy's EventsExecutor unless ``executor`` is 'single'
-(docs/INTERFACES.md: measured latency).
+publishes ``cmd_accel`` (AccelStamped: the paper's inputs), ``cmd_vel`` (Twist, or
+TwistStamped by parameter: accelerations integrated over dt and clipped to the limits) and
+its virtual cylinders (``cylinders``, MarkerArray).
+
+``sync: timer`` (the default, a robot's drivers): a step every dt_s from the latest good
+input of each kind, whatever their rates and stamps. ``sync: lockstep`` (the simulator's
+trial): a step when scan, odom, relative and bearings of one stamp have arrived. Every
+message is checked first (``checks``); a bad one is dropped with a warning per reason. The
+robot stops (stamped zero commands, for ``stop_hold_s``) while scan, odom or bearings are
+older than their maximum age or the lidar is blind. Spins rclpy's EventsExecutor unless
+``executor`` is 'single' (docs/INTERFACES.md: measured latency).
 """
 
 from __future__ import annotations
 
 import math
+import time
 
 import numpy as np
-from geometry_msgs.msg import AccelStamped, Twist
+from geometry_msgs.msg import AccelStamped, Twist, TwistStamped
 from nav_msgs.msg import Odometry
 from rclpy.node import Node
 from rclpy.qos import qos_profile_sensor_data
@@ -25,6 +31,13 @@ from visualization_msgs.msg import Marker, MarkerArray
 
 from formation_control.formation import FormationSetup
 from formation_control.methods import controller_factory
+from formation_control.nodes.checks import (
+    ReasonThrottle,
+    measurement_problem,
+    odometry_problem,
+    scan_is_blind,
+    scan_problem,
+)
 from formation_control.nodes.conversions import (
     ScanResampler,
     cylinders_to_markers,
@@ -35,7 +48,7 @@ from formation_control.nodes.conversions import (
     stamp_ns,
 )
 from formation_control.nodes.params import ControllerNodeParams
-from formation_control.nodes.ros_params import declare
+from formation_control.nodes.ros_params import declare, on_change, refuse_unknown_overrides
 from formation_control.nodes.runner import RELIABLE, make_executor, run_node
 from sim_world.beams import BeamGeometry
 from sim_world.params import WorldParams
@@ -43,12 +56,17 @@ from sim_world.scenario import formation_slots
 from sim_world.sensing import Measurements
 
 INPUTS = ("scan", "odom", "relative", "bearings")
+REQUIRED = ("scan", "odom", "bearings")  # without a fresh one the robot stops
+TOPICS = {"scan": "scan", "odom": "odom", "relative": "relative_agents"}
+TOPICS["bearings"] = "/navigator/bearings"
+WARN_EVERY_S = 5.0  # a warning's reason is repeated at most this often
 
 
 class FollowerControllerNode(Node):
     def __init__(self) -> None:
         super().__init__("follower_controller")
         p = self.p = declare(self, ControllerNodeParams)
+        refuse_unknown_overrides(self)
         self.world_params = WorldParams(
             dt_s=p.dt_s,
             n_followers=1,
@@ -91,67 +109,146 @@ class FollowerControllerNode(Node):
             FormationSetup.one_robot(p.robot_index, formation, self.geom.angles_rad)
         )
         self.controller.reset()
-        self.latest: dict[str, tuple[int, object]] = {}
-        self.last_ns = -1
-        self.stale = False
+        self.n_agents = len(p.slot_angles_deg) + 1  # the navigator is agent 0
+        # name -> (stamp [ns], receive time [ns, node clock], message) of the last good one
+        self.latest: dict[str, tuple[int, int, object]] = {}
+        self.blind = False  # the last good scan had no usable reading
+        self.last_ns = -1  # stamp of the last lockstep step
+        self.stopped_since: int | None = None  # node clock [ns] when the robot was stopped
+        self.stop_reasons: tuple[str, ...] = ()
+        self.warn = ReasonThrottle(
+            self.get_logger().warning, lambda: time.monotonic(), WARN_EVERY_S
+        )
+        frame = f"robot_{p.robot_index}/base_link"
         # one command message of each type, refilled every step (publish serialises it at once)
         self.cmd_accel = AccelStamped()
-        self.cmd_accel.header.frame_id = f"robot_{p.robot_index}/base_link"
-        self.cmd_vel = Twist()
+        self.cmd_accel.header.frame_id = frame
+        vel_type = TwistStamped if p.cmd_vel_stamped else Twist
+        self.cmd_vel = vel_type()
+        if p.cmd_vel_stamped:
+            self.cmd_vel.header.frame_id = frame
         self.pub_accel = self.create_publisher(AccelStamped, "cmd_accel", RELIABLE)
-        self.pub_vel = self.create_publisher(Twist, "cmd_vel", RELIABLE)
+        self.pub_vel = self.create_publisher(vel_type, "cmd_vel", RELIABLE)
         self.pub_cyl = self.create_publisher(MarkerArray, "cylinders", 10)
         self.create_subscription(
-            LaserScan,
-            "scan",
-            lambda m: self.on_input("scan", stamp_ns(m.header.stamp), m),
-            qos_profile_sensor_data,
+            LaserScan, "scan", lambda m: self.on_input("scan", m), qos_profile_sensor_data
         )
-        self.create_subscription(
-            Odometry,
-            "odom",
-            lambda m: self.on_input("odom", stamp_ns(m.header.stamp), m),
-            RELIABLE,
-        )
-        self.create_subscription(
-            MarkerArray,
-            "relative_agents",
-            lambda m: self.on_input("relative", markers_stamp_ns(m), m),
-            RELIABLE,
-        )
-        self.create_subscription(
-            MarkerArray,
-            "/navigator/bearings",
-            lambda m: self.on_input("bearings", markers_stamp_ns(m), m),
-            RELIABLE,
-        )
-        self.create_timer(0.1, self.watchdog)
+        self.create_subscription(Odometry, "odom", lambda m: self.on_input("odom", m), RELIABLE)
+        for name in ("relative", "bearings"):
+            self.create_subscription(
+                MarkerArray, TOPICS[name], lambda m, n=name: self.on_input(n, m), RELIABLE
+            )
+        if p.sync == "timer":
+            self.create_timer(p.dt_s, self.on_tick)
+        else:
+            self.create_timer(0.1, self.watchdog)
+        on_change(self, lambda: self.p, self._set_params)
         model = f" ({p.model_dir})" if p.model_dir else ""
         self.get_logger().info(
             f"robot {p.robot_index}: {p.controller}{model}, "
-            f"slot {p.slot_angles_deg[p.robot_index]} deg"
+            f"slot {p.slot_angles_deg[p.robot_index]} deg, {p.sync}"
         )
 
-    def on_input(self, name: str, t_ns: int, msg) -> None:
-        self.latest[name] = (t_ns, msg)
-        stamps = {self.latest[k][0] for k in INPUTS if k in self.latest}
-        if len(self.latest) == len(INPUTS) and len(stamps) == 1 and t_ns > self.last_ns:
-            self.last_ns = t_ns
-            self.stale = False
-            self.compute(t_ns)
+    def _set_params(self, p: ControllerNodeParams) -> None:
+        self.p = p
 
-    def measurements(self) -> Measurements:
+    # --- inputs
+    def problem(self, name: str, msg) -> str | None:
+        if name == "scan":
+            return scan_problem(msg)
+        if name == "odom":
+            return odometry_problem(msg)
+        return measurement_problem(msg, self.n_agents)
+
+    def on_input(self, name: str, msg) -> None:
+        """Check, keep the last good message of each kind; in lockstep, step on a full set."""
+        reason = self.problem(name, msg)
+        if reason:
+            self.warn(f"{TOPICS[name]}: message dropped: {reason}")
+            return
+        if name == "relative" or name == "bearings":
+            t_ns = markers_stamp_ns(msg, self.latest.get(name, (-1,))[0])
+        else:
+            t_ns = stamp_ns(msg.header.stamp)
+        if name == "scan":
+            self.blind = scan_is_blind(msg.ranges, msg.range_min, msg.range_max)
+        self.latest[name] = (t_ns, self.get_clock().now().nanoseconds, msg)
+        if self.p.sync == "lockstep":
+            stamps = {self.latest[k][0] for k in INPUTS if k in self.latest}
+            if len(self.latest) == len(INPUTS) and len(stamps) == 1 and t_ns > self.last_ns:
+                self.last_ns = t_ns
+                if not self.stop_if_unusable(self.get_clock().now().nanoseconds):
+                    self.compute(t_ns)
+
+    def age_s(self, name: str, now_ns: int) -> float:
+        return (now_ns - self.latest[name][1]) * 1e-9
+
+    def unusable(self, now_ns: int) -> tuple[str, ...]:
+        """Why the robot cannot move now: each required input missing or too old, a blind
+        lidar."""
+        out = []
+        for name in REQUIRED:
+            limit = getattr(self.p, f"{name}_max_age_s")
+            if name not in self.latest:
+                out.append(f"{TOPICS[name]} (none yet)")
+            elif self.age_s(name, now_ns) > limit:
+                out.append(f"{TOPICS[name]} ({self.age_s(name, now_ns):.2f} s old)")
+        if "scan" in self.latest and self.blind:
+            out.append("scan blind (no reading in range, none +Inf)")
+        return tuple(out)
+
+    # --- stepping
+    def on_tick(self) -> None:
+        now = self.get_clock().now().nanoseconds
+        if now > 0 and not self.stop_if_unusable(now):
+            self.compute(now)
+
+    def watchdog(self) -> None:
+        """Lockstep: stop while an input is too old (node clock: sim time if use_sim_time)."""
+        now = self.get_clock().now().nanoseconds
+        if now > 0:
+            self.stop_if_unusable(now)
+
+    def stop_if_unusable(self, now_ns: int) -> bool:
+        """Stop (and say why, when the reasons change) if the inputs cannot be used; False
+        when they can, saying so if the robot was stopped."""
+        reasons = self.unusable(now_ns)
+        if not reasons:
+            if self.stopped_since is not None:
+                self.get_logger().info("inputs back: controlling")
+            self.stopped_since, self.stop_reasons = None, ()
+            return False
+        if self.stopped_since is None:
+            self.stopped_since = now_ns
+        stale_kinds = tuple(r.split(" ")[0] for r in reasons)
+        if stale_kinds != tuple(r.split(" ")[0] for r in self.stop_reasons):
+            self.get_logger().warning(f"stopping: {'; '.join(reasons)}")
+        self.stop_reasons = reasons
+        held_s = (now_ns - self.stopped_since) * 1e-9
+        if self.p.stop_hold_s == 0.0 or held_s <= self.p.stop_hold_s:
+            self.publish(now_ns, 0.0, 0.0, 0.0, 0.0)
+        return True
+
+    def measurements(self, now_ns: int) -> Measurements:
         i = self.p.robot_index
-        ranges = self.resample(self.latest["scan"][1])
-        state = odometry_to_state(self.latest["odom"][1])
-        rel = self.latest["relative"][1]
-        n = max([mk.id for mk in rel.markers] + [i + 1]) + 1
-        rng, brg, ok = np.full(n, np.nan), np.zeros(n), np.zeros(n, bool)
-        ids, r, b = markers_to_bearings(rel)
-        live = np.array([mk.action == Marker.ADD for mk in rel.markers], bool)
-        rng[ids[live]], brg[ids[live]], ok[ids[live]] = r[live], b[live], True
-        bear = self.latest["bearings"][1]
-        bids, _, bb = markers_to_bearings(bear)
+        ranges = self.resample(self.latest["scan"][2])
+        state = odometry_to_state(self.latest["odom"][2])
+        rng, brg, ok = (
+            np.full(self.n_agents, np.nan),
+            np.zeros(self.n_agents),
+            np.zeros(self.n_agents, bool),
+        )
+        fresh = "relative" in self.latest and (
+            self.age_s("relative", now_ns) <= self.p.relative_max_age_s
+        )
+        if fresh:
+            rel = self.latest["relative"][2]
+            ids, r, b = markers_to_bearings(rel)
+            live = np.array([mk.action == Marker.ADD for mk in rel.markers], bool)
+            live &= ids != i + 1  # never itself
+            rng[ids[live]], brg[ids[live]], ok[ids[live]] = r[live], b[live], True
+        bear = self.latest["bearings"][2]
+        _, _, bb = markers_to_bearings(bear)
         heard = [
             k for k, mk in enumerate(bear.markers) if mk.id == i + 1 and mk.action == Marker.ADD
         ]
@@ -168,7 +265,7 @@ class FollowerControllerNode(Node):
         )
 
     def compute(self, t_ns: int) -> None:
-        m = self.measurements()
+        m = self.measurements(self.get_clock().now().nanoseconds)
         u = self.controller.act(m)[0, 0]
         a = float(np.clip(u[0], -self.p.a_max_mps2, self.p.a_max_mps2))
         beta = float(np.clip(u[1], -self.p.beta_max_radps2, self.p.beta_max_radps2))
@@ -187,32 +284,19 @@ class FollowerControllerNode(Node):
             )
 
     def publish(self, t_ns: int, a: float, beta: float, v: float, omega: float) -> None:
+        """The command stamped ``t_ns`` (the input's stamp in lockstep, else the node clock)."""
         cmd, vel = self.cmd_accel, self.cmd_vel
         cmd.header.stamp = stamp_from_ns(t_ns)
         cmd.accel.linear.x, cmd.accel.angular.z = a, beta
         self.pub_accel.publish(cmd)
-        vel.linear.x = float(np.clip(v + a * self.p.dt_s, 0.0, self.p.v_max_mps))
-        vel.angular.z = float(
+        twist = vel.twist if self.p.cmd_vel_stamped else vel
+        if self.p.cmd_vel_stamped:
+            vel.header.stamp = cmd.header.stamp
+        twist.linear.x = float(np.clip(v + a * self.p.dt_s, 0.0, self.p.v_max_mps))
+        twist.angular.z = float(
             np.clip(omega + beta * self.p.dt_s, -self.p.omega_max_radps, self.p.omega_max_radps)
         )
         self.pub_vel.publish(vel)
-
-    def watchdog(self) -> None:
-        """Zero command while any input is older than the timeout (node clock: sim time if
-        use_sim_time)."""
-        now = self.get_clock().now().nanoseconds
-        oldest = min((self.latest[k][0] for k in INPUTS if k in self.latest), default=None)
-        too_old = (
-            oldest is None
-            or len(self.latest) < len(INPUTS)
-            or now - oldest > self.p.data_timeout_s * 1e9
-        )
-        if too_old and now > 0:
-            if not self.stale:
-                self.get_logger().warning("inputs stale: publishing zero commands")
-            self.stale = True
-            self.pub_accel.publish(AccelStamped())
-            self.pub_vel.publish(Twist())
 
 
 def main(args: list[str] | None = None) -> None:

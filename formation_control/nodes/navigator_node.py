@@ -18,7 +18,7 @@ from visualization_msgs.msg import MarkerArray
 
 from formation_control.nodes.conversions import stamp_ns, state_to_odometry
 from formation_control.nodes.params import NavigatorNodeParams
-from formation_control.nodes.ros_params import declare
+from formation_control.nodes.ros_params import declare, refuse_unknown_overrides
 from formation_control.nodes.runner import RELIABLE, run_node
 from sim_world.navigator import NavigatorPlan, goal_reached, navigator_step
 from sim_world.params import WorldParams
@@ -30,6 +30,7 @@ class NavigatorNode(Node):
         super().__init__("navigator")
         self.world_params = declare(self, WorldParams)
         self.p = declare(self, NavigatorNodeParams)
+        refuse_unknown_overrides(self)
         if len(self.p.goals_xy_m) % 2:
             raise ValueError("goals_xy_m needs an even number of values (x, y pairs)")
         self.plan = NavigatorPlan(

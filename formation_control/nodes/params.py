@@ -7,6 +7,7 @@ from dataclasses import dataclass
 from sim_world.params import WorldParams, param_specs, spec
 
 EXECUTORS = ("events", "single")  # rclpy executors of the follower_controller node
+SYNC_MODES = ("timer", "lockstep")  # when the follower_controller steps
 
 
 @dataclass(frozen=True)
@@ -110,11 +111,46 @@ class ControllerNodeParams:
         "rclpy executor: 'events' (EventsExecutor, experimental in Jazzy; ~0.4 ms less "
         "scan->cmd latency here) or 'single' (SingleThreadedExecutor)",
     )
-    data_timeout_s: float = spec(
+    sync: str = spec(
+        "timer",
+        "'timer': step every dt_s from the latest input of each kind, whatever their rates and "
+        "stamps (a robot's drivers); 'lockstep': step when scan, odom, relative and bearings "
+        "of one stamp have arrived (the simulator's deterministic trial)",
+    )
+    scan_max_age_s: float = spec(
+        0.5, "Stop while the last good scan is older than this [s]", 0.01, 60.0, dynamic=True
+    )
+    odom_max_age_s: float = spec(
+        0.5, "Stop while the last good odometry is older than this [s]", 0.01, 60.0, dynamic=True
+    )
+    bearings_max_age_s: float = spec(
         0.5,
-        "Publish a zero command while scan, odom or broadcast is older than this [s]",
+        "Stop while the navigator's last broadcast is older than this [s]",
         0.01,
         60.0,
+        dynamic=True,
+    )
+    relative_max_age_s: float = spec(
+        0.5,
+        "Relative measurements older than this are not used (the robot estimates its error "
+        "without neighbours) [s]",
+        0.01,
+        60.0,
+        dynamic=True,
+    )
+    stop_hold_s: float = spec(
+        0.0,
+        "Publish zero commands for this long after the inputs went stale, then nothing, so a "
+        "velocity multiplexer can hand over (twist_mux: more than its timeout); 0 = zeros "
+        "until the inputs return [s]",
+        0.0,
+        1e6,
+        dynamic=True,
+    )
+    cmd_vel_stamped: bool = spec(
+        False,
+        "Publish cmd_vel as geometry_msgs/TwistStamped (what Jazzy's diff_drive_controller "
+        "takes) instead of Twist",
     )
     dt_s: float = world_spec(
         "dt_s", "Control period used to integrate accelerations into cmd_vel [s]"
@@ -144,12 +180,15 @@ class ControllerNodeParams:
     def __post_init__(self) -> None:
         from formation_control.avoidance.stream import BACKENDS
         from formation_control.methods import METHODS
+        from formation_control.policy.models import POLICY_METHODS
 
         if self.avoidance_backend not in BACKENDS:
             raise ValueError(
                 f"avoidance_backend must be one of {', '.join(BACKENDS)}, "
                 f"got '{self.avoidance_backend}'"
             )
+        if self.sync not in SYNC_MODES:
+            raise ValueError(f"sync must be one of {', '.join(SYNC_MODES)}, got '{self.sync}'")
         if self.executor not in EXECUTORS:
             raise ValueError(
                 f"executor must be one of {', '.join(EXECUTORS)}, got '{self.executor}'"
@@ -162,4 +201,9 @@ class ControllerNodeParams:
         if self.controller not in METHODS:
             raise ValueError(
                 f"controller must be one of {', '.join(METHODS)}, got '{self.controller}'"
+            )
+        if self.model_dir and self.controller not in POLICY_METHODS:
+            raise ValueError(
+                f"model_dir is for a ddpg-* controller; controller '{self.controller}' has no "
+                "model"
             )

@@ -32,7 +32,7 @@ from formation_control.nodes.conversions import (
     state_to_odometry,
 )
 from formation_control.nodes.params import SimNodeParams
-from formation_control.nodes.ros_params import declare
+from formation_control.nodes.ros_params import declare, refuse_unknown_overrides
 from formation_control.nodes.runner import LATCHED, RELIABLE, run_node
 from sim_world.metrics import CONTACT_OBSTACLE, CONTACT_PAIR
 from sim_world.params import WorldParams
@@ -52,6 +52,7 @@ class SimWorldNode(Node):
         super().__init__("sim_world")
         self.world_params = declare(self, WorldParams)
         self.p = declare(self, SimNodeParams)
+        refuse_unknown_overrides(self)
         self.world = World(self.world_params, [self.p.world_seed])
         F = self.world.n_followers
         self.k = 0

@@ -29,7 +29,7 @@ from std_msgs.msg import Bool, UInt8MultiArray
 from visualization_msgs.msg import MarkerArray
 
 from formation_control.nodes.params import RecorderNodeParams
-from formation_control.nodes.ros_params import declare
+from formation_control.nodes.ros_params import declare, refuse_unknown_overrides
 from formation_control.nodes.runner import LATCHED, run_node
 
 RELIABLE = QoSProfile(depth=200, reliability=ReliabilityPolicy.RELIABLE)
@@ -77,6 +77,7 @@ class TrialRecorder(Node):
     def __init__(self) -> None:
         super().__init__("trial_recorder")
         self.p = declare(self, RecorderNodeParams)
+        refuse_unknown_overrides(self)
         path = Path(self.p.bag_path) if self.p.bag_path else default_bag_path()
         if path.exists():
             raise ValueError(f"bag path {path} already exists")

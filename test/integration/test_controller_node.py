@@ -32,7 +32,13 @@ def start_exit(*params: str) -> subprocess.CompletedProcess:
 @pytest.mark.parametrize(
     "params, reason",
     [
-        (("-p", "data_timeout_s:=-1.0"), "data_timeout_s out of range"),
+        (("-p", "scan_max_age_s:=-1.0"), "scan_max_age_s out of range"),
+        (("-p", "data_timout_s:=0.1"), "unknown parameter(s): data_timout_s"),
+        (("-p", "sync:=sometimes"), "sync must be one of"),
+        (
+            ("-p", "controller:=tracking", "-p", "model_dir:=/tmp"),
+            "model_dir is for a ddpg-* controller",
+        ),
         (("-p", "lidar_n_beams:=many"), "expecting type 'INTEGER'"),
         (("-p", "controller:=magic"), "controller must be one of"),
         (("-p", "executor:=threads"), "executor must be one of"),
@@ -97,7 +103,9 @@ def test_zero_command_while_inputs_are_stale_and_resume(executor):
             "-p",
             "robot_index:=0",
             "-p",
-            "data_timeout_s:=0.5",
+            "odom_max_age_s:=0.5",
+            "-p",
+            "sync:=lockstep",
             "-p",
             f"executor:={executor}",
         ],
@@ -135,7 +143,7 @@ def test_zero_command_while_inputs_are_stale_and_resume(executor):
         proc.send_signal(signal.SIGINT)
         out, _ = proc.communicate(timeout=20)
     assert proc.returncode == 0, out
-    assert "inputs stale: publishing zero commands" in out
+    assert "stopping: odom (" in out and "inputs back: controlling" in out
 
 
 @pytest.mark.parametrize("when", ["starting", "running"])
@@ -152,7 +160,7 @@ def test_two_sigints_end_the_node_quietly(when):
     )
     if when == "running":
         for line in node.stdout:
-            if "inputs stale" in line:
+            if "stopping: scan (none yet)" in line:
                 break
     else:
         time.sleep(0.3)

@@ -119,7 +119,7 @@ def test_ros2_run_follower_publishes_zero_commands_and_describes_params(workspac
         sourced(workspace, "ros2 run formation_control follower_controller"), tmp_path, env, log
     )
     try:
-        wait_for(log, "inputs stale: publishing zero commands", node, 60)
+        wait_for(log, "stopping: scan (none yet)", node, 60)
         echo = subprocess.run(
             sourced(workspace, "ros2 topic echo --once --no-daemon /cmd_vel " + TWIST),
             env=env,
@@ -133,7 +133,7 @@ def test_ros2_run_follower_publishes_zero_commands_and_describes_params(workspac
             sourced(
                 workspace,
                 "ros2 param describe --no-daemon --spin-time 3 /follower_controller "
-                "data_timeout_s controller",
+                "scan_max_age_s controller",
             ),
             env=env,
             capture_output=True,
@@ -143,7 +143,7 @@ def test_ros2_run_follower_publishes_zero_commands_and_describes_params(workspac
         out = describe.stdout
         assert describe.returncode == 0, out + describe.stderr
         specs = {f.name: f.metadata["spec"] for f in fields(ControllerNodeParams)}
-        timeout, controller = specs["data_timeout_s"], specs["controller"]
+        timeout, controller = specs["scan_max_age_s"], specs["controller"]
         assert f"Description: {timeout.description}" in out, out
         assert f"Min value: {timeout.min}" in out and f"Max value: {timeout.max}" in out, out
         assert f"Description: {controller.description}" in out, out

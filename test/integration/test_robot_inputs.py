@@ -1,0 +1,362 @@
+"""follower_controller as a drop-in controller on a robot (``sync: timer``, the default): fed by
+a stand-in robot written here with rclpy and the message types alone (not the project's
+simulator or probe), whose drivers publish at their own rates with their own jittered stamps
+(odom 50 Hz, scan 10 Hz from a TurtleBot3-like lidar, measurements 20 Hz), and which drives
+itself from the node's cmd_vel; then fed hostile messages."""
+
+from __future__ import annotations
+
+import math
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+rclpy = pytest.importorskip("rclpy")
+
+from geometry_msgs.msg import AccelStamped, Twist  # noqa: E402
+from nav_msgs.msg import Odometry  # noqa: E402
+from rclpy.qos import QoSProfile, ReliabilityPolicy, qos_profile_sensor_data  # noqa: E402
+from sensor_msgs.msg import LaserScan  # noqa: E402
+from visualization_msgs.msg import Marker, MarkerArray  # noqa: E402
+
+from sim_world.beams import BeamGeometry  # noqa: E402
+from sim_world.lidar import cast_reference  # noqa: E402
+from sim_world.params import WorldParams  # noqa: E402
+
+NODE = Path(sys.executable).with_name("follower_controller")
+RELIABLE = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE)
+LIDAR = BeamGeometry(360, 0.0, 2.0 * math.pi / 360, 0.12, 3.5)  # TurtleBot3's LDS-01
+RATES_HZ = {"odom": 50.0, "scan": 10.0, "relative": 20.0, "bearings": 20.0}
+NAVIGATOR_M = np.array([5.0, 0.0])  # world frame; this robot's slot is 2.1 m beyond it
+LIMITS = WorldParams()
+
+
+def stamp(node, rng: np.random.Generator):
+    """The driver's own now(), with 0-5 ms of jitter."""
+    t = node.get_clock().now().nanoseconds + int(rng.uniform(0.0, 5e6))
+    return rclpy.time.Time(nanoseconds=t).to_msg()
+
+
+def marker(agent: int, range_m: float, bearing_rad: float, frame: str, t) -> Marker:
+    mk = Marker()
+    mk.header.stamp, mk.header.frame_id, mk.id = t, frame, agent
+    mk.type, mk.action = Marker.ARROW, Marker.ADD
+    mk.pose.position.x = range_m * math.cos(bearing_rad)
+    mk.pose.position.y = range_m * math.sin(bearing_rad)
+    mk.pose.orientation.z, mk.pose.orientation.w = (
+        math.sin(bearing_rad / 2),
+        math.cos(bearing_rad / 2),
+    )
+    return mk
+
+
+class StandInRobot:
+    """A unicycle at the origin heading +x, driven by the node's cmd_vel; its drivers publish
+    scan, odom, relative measurements (the navigator only) and the navigator's broadcast.
+    ``bad``: a function name -> message or None that replaces a driver's message."""
+
+    def __init__(self, discs: list[tuple[float, float, float]], seed: int = 0) -> None:
+        self.node = rclpy.create_node("stand_in_robot")
+        self.executor = rclpy.executors.SingleThreadedExecutor()
+        self.executor.add_node(self.node)
+        self.rng = np.random.default_rng(seed)
+        self.discs = discs
+        self.pose = np.zeros(3)  # x, y, yaw
+        self.v = self.omega = 0.0
+        n = self.node
+        self.pubs = {
+            "scan": n.create_publisher(LaserScan, "scan", qos_profile_sensor_data),
+            "odom": n.create_publisher(Odometry, "odom", RELIABLE),
+            "relative": n.create_publisher(MarkerArray, "relative_agents", RELIABLE),
+            "bearings": n.create_publisher(MarkerArray, "/navigator/bearings", RELIABLE),
+        }
+        self.commands: list[tuple[float, AccelStamped]] = []
+        self.twists: list[tuple[float, Twist]] = []  # (receipt time, message)
+        n.create_subscription(AccelStamped, "cmd_accel", self.on_accel, RELIABLE)
+        n.create_subscription(Twist, "cmd_vel", self.on_twist, RELIABLE)
+        self.path: list[np.ndarray] = []  # (t, x, y, yaw)
+        self.bad = {}
+
+    def on_accel(self, msg: AccelStamped) -> None:
+        self.commands.append((time.monotonic(), msg))
+
+    def on_twist(self, msg: Twist) -> None:
+        self.twists.append((time.monotonic(), msg))
+        self.v, self.omega = msg.linear.x, msg.angular.z
+
+    def wait_matched(self, timeout_s: float = 30.0) -> None:
+        t0 = time.monotonic()
+        while not all(p.get_subscription_count() > 0 for p in self.pubs.values()):
+            assert time.monotonic() - t0 < timeout_s, "follower_controller not discovered"
+            self.executor.spin_once(timeout_sec=0.05)
+
+    def message(self, name: str):
+        t = stamp(self.node, self.rng)
+        x, y, yaw = self.pose
+        if name == "odom":
+            msg = Odometry()
+            msg.header.stamp, msg.header.frame_id, msg.child_frame_id = t, "odom", "base_link"
+            msg.pose.pose.position.x, msg.pose.pose.position.y = float(x), float(y)
+            msg.pose.pose.orientation.z = math.sin(yaw / 2)
+            msg.pose.pose.orientation.w = math.cos(yaw / 2)
+            msg.twist.twist.linear.x, msg.twist.twist.angular.z = self.v, self.omega
+            return msg
+        if name == "scan":
+            discs = np.array(self.discs, dtype=float).reshape(1, -1, 3)
+            ranges = cast_reference(
+                self.pose[None, None, :2],
+                self.pose[None, None, 2],
+                discs[..., :2],
+                discs[..., 2],
+                0.0,
+                LIDAR,
+            )[0, 0]
+            msg = LaserScan()
+            msg.header.stamp, msg.header.frame_id = t, "base_scan"
+            msg.angle_min, msg.angle_increment = LIDAR.angle_min_rad, LIDAR.angle_increment_rad
+            msg.angle_max = LIDAR.angle_min_rad + LIDAR.angle_increment_rad * (LIDAR.n_beams - 1)
+            msg.range_min, msg.range_max = LIDAR.range_min_m, LIDAR.range_max_m
+            msg.ranges = [float(r) for r in ranges]
+            return msg
+        d = NAVIGATOR_M - self.pose[:2]
+        if name == "relative":  # the navigator (agent 0), in this robot's frame
+            return MarkerArray(
+                markers=[
+                    marker(0, float(np.hypot(*d)), math.atan2(d[1], d[0]) - yaw, "base_link", t)
+                ]
+            )
+        # the broadcast: bearing of this follower (id 1) from the navigator, world frame
+        return MarkerArray(markers=[marker(1, 1.0, math.atan2(-d[1], -d[0]), "map", t)])
+
+    def run(self, seconds: float) -> list[AccelStamped]:
+        """The drivers at their rates (each period jittered by +/-20 %) for ``seconds``."""
+        start = len(self.commands)
+        due = {name: time.monotonic() for name in RATES_HZ}
+        last = time.monotonic()
+        t_end = last + seconds
+        while (now := time.monotonic()) < t_end:
+            x, y, yaw = self.pose
+            self.pose = np.array(
+                [
+                    x + self.v * math.cos(yaw) * (now - last),
+                    y + self.v * math.sin(yaw) * (now - last),
+                    yaw + self.omega * (now - last),
+                ]
+            )
+            last = now
+            for name, rate in RATES_HZ.items():
+                if now >= due[name]:
+                    msg = (
+                        self.bad[name](self.message(name))
+                        if name in self.bad
+                        else self.message(name)
+                    )
+                    self.pubs[name].publish(msg)
+                    due[name] = now + self.rng.uniform(0.8, 1.2) / rate
+            self.path.append(np.array([now, *self.pose]))
+            self.executor.spin_once(timeout_sec=max(0.0, min(due.values()) - time.monotonic()))
+        return [m for _, m in self.commands[start:]]
+
+    def close(self) -> None:
+        self.executor.shutdown()
+        self.node.destroy_node()
+
+
+def start_node(*params: str) -> subprocess.Popen:
+    return subprocess.Popen(
+        [str(NODE), "--ros-args", *params],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
+    )
+
+
+def stop_node(proc: subprocess.Popen) -> str:
+    proc.send_signal(signal.SIGINT)
+    out, _ = proc.communicate(timeout=30)
+    assert proc.returncode == 0, out
+    assert "Traceback" not in out, out
+    return out
+
+
+def drive(discs: list, seconds: float) -> tuple[list[AccelStamped], np.ndarray, np.ndarray]:
+    """Commands, the path (t [s from start], x, y, yaw) and the commanded speeds (t, v, omega)."""
+    proc = start_node()
+    rclpy.init()
+    robot = StandInRobot(discs)
+    try:
+        robot.wait_matched()
+        t0 = time.monotonic()
+        commands = robot.run(seconds)
+        path = np.array(robot.path) - [t0, 0, 0, 0]
+        speeds = np.array([(t - t0, m.linear.x, m.angular.z) for t, m in robot.twists])
+        return commands, path, speeds
+    finally:
+        robot.close()
+        rclpy.try_shutdown()
+        stop_node(proc)
+
+
+def test_commands_at_the_control_rate_and_a_disc_ahead_makes_the_robot_slow_and_turn():
+    clear, clear_path, clear_speeds = drive([], 6.0)
+    late = clear[len(clear) // 3 :]  # the last ~4 s
+    rate_hz = len(late) / (6.0 * 2 / 3)
+    assert 8.0 <= rate_hz <= 12.0, rate_hz  # 1 / dt_s = 10 Hz, whatever the input rates
+    for m in clear:
+        a, beta = m.accel.linear.x, m.accel.angular.z
+        assert math.isfinite(a) and abs(a) <= LIMITS.a_max_mps2 + 1e-9
+        assert math.isfinite(beta) and abs(beta) <= LIMITS.beta_max_radps2 + 1e-9
+    assert np.all(np.isfinite(clear_speeds))
+    assert np.all((clear_speeds[:, 1] >= 0.0) & (clear_speeds[:, 1] <= LIMITS.v_max_mps))
+    assert np.all(np.abs(clear_speeds[:, 2]) <= LIMITS.omega_max_radps + 1e-9)
+    # clear: straight on for its slot
+    assert clear_path[-1, 1] > 1.0 and np.abs(clear_path[:, 2]).max() < 0.3
+
+    disc = (1.6, 0.0, 0.3)  # on the path, 1.3 m ahead of the robot's front
+    _, path, speeds = drive([disc], 6.0)
+    gap = np.hypot(path[:, 1] - disc[0], path[:, 2] - disc[1]) - disc[2]
+    assert gap.min() > 0.1, gap.min()  # never closer than 0.1 m
+    assert np.abs(path[:, 2]).max() > 0.3  # it went round
+    near = np.interp(speeds[:, 0], path[:, 0], gap) < 0.8  # commands while within 0.8 m
+    clear_v = np.interp(speeds[near, 0], clear_speeds[:, 0], clear_speeds[:, 1])
+    assert speeds[near, 1].mean() < 0.8 * clear_v.mean()  # slower than in the clear
+    assert np.abs(speeds[near, 2]).max() > 0.1 > np.abs(clear_speeds[:, 2]).max()  # and turned
+
+
+def scan_with(**fields):
+    def bad(msg: LaserScan) -> LaserScan:
+        for name, value in fields.items():
+            setattr(msg, name, value(msg) if callable(value) else value)
+        return msg
+
+    return bad
+
+
+def odom_with(path: str, value: float):
+    def bad(msg: Odometry) -> Odometry:
+        *parents, leaf = path.split(".")
+        target = msg
+        for name in parents:
+            target = getattr(target, name)
+        setattr(target, leaf, value)
+        return msg
+
+    return bad
+
+
+def marker_with(change):
+    def bad(msg: MarkerArray) -> MarkerArray:
+        change(msg.markers)
+        return msg
+
+    return bad
+
+
+def _nan_x(markers):
+    markers[0].pose.position.x = math.nan
+
+
+def _no_agent(markers):
+    markers[0].id = 7
+
+
+def _twice(markers):
+    markers.append(markers[0])
+
+
+NAN, INF = math.nan, math.inf
+# input, bad message, what the node says, whether the robot must stop
+HOSTILE = [
+    (
+        "scan",
+        scan_with(angle_increment=NAN),
+        "scan: message dropped: angle_increment is nan",
+        True,
+    ),
+    ("scan", scan_with(angle_min=INF), "scan: message dropped: angle_min is inf", True),
+    (
+        "scan",
+        scan_with(ranges=lambda m: list(m.ranges) + list(m.ranges[:100])),
+        "scan: message dropped: 460 readings where the angles give 360",
+        True,
+    ),
+    (
+        "scan",
+        scan_with(range_min=5.0),
+        "scan: message dropped: range_min 5 m, range_max 3.5 m",
+        True,
+    ),
+    ("scan", scan_with(ranges=[]), "scan: message dropped: 0 readings", True),
+    ("scan", scan_with(ranges=[NAN] * 360), "stopping: scan blind", True),
+    ("scan", scan_with(ranges=[-INF] * 360), "stopping: scan blind", True),
+    ("scan", scan_with(ranges=[0.05] * 360), "stopping: scan blind", True),  # all < range_min
+    ("odom", odom_with("pose.pose.position.x", NAN), "odom: message dropped: pose x is nan", True),
+    (
+        "odom",
+        odom_with("pose.pose.orientation.w", 0.2),
+        "odom: message dropped: orientation quaternion of norm",
+        True,
+    ),
+    (
+        "bearings",
+        marker_with(_no_agent),
+        "/navigator/bearings: message dropped: marker id 7 is no agent (0..4)",
+        True,
+    ),
+    (
+        "relative",
+        marker_with(_nan_x),
+        "relative_agents: message dropped: agent 0: x is nan",
+        False,
+    ),
+    (
+        "relative",
+        marker_with(_twice),
+        "relative_agents: message dropped: agent 0 measured twice",
+        False,
+    ),
+]
+
+
+def test_hostile_inputs_never_crash_the_node_and_stop_the_robot_where_data_is_unusable():
+    """Each bad message for 1.2 s among good ones, then 0.8 s of good ones: the node lives,
+    says each reason once (throttled), and commands zero while the data is unusable."""
+    ages = [f"{k}_max_age_s:=0.3" for k in ("scan", "odom", "bearings", "relative")]
+    proc = start_node(*[arg for a in ages for arg in ("-p", a)])
+    rclpy.init()
+    robot = StandInRobot([(2.5, 0.8, 0.3)])
+    phases = []
+    try:
+        robot.wait_matched()
+        robot.run(2.0)
+        for name, bad, _, _ in HOSTILE:
+            robot.bad = {name: bad}
+            t0 = time.monotonic()
+            robot.run(1.2)
+            phases.append([m for t, m in robot.commands if t > t0 + 0.7])
+            robot.bad = {}
+            robot.run(0.8)
+        assert proc.poll() is None
+    finally:
+        robot.close()
+        rclpy.try_shutdown()
+        out = stop_node(proc)
+    for (name, _, said, stops), late in zip(HOSTILE, phases):
+        assert late, f"no command during {said}"
+        moving = [m for m in late if m.accel.linear.x != 0.0 or m.accel.angular.z != 0.0]
+        if stops:
+            assert not moving, f"{said}: {len(moving)} of {len(late)} commands not zero"
+            assert all(m.header.frame_id == "robot_0/base_link" for m in late)
+        else:
+            assert moving, f"{said}: the robot stopped"
+    warnings = "\n".join(line.split("]: ", 1)[-1] for line in out.splitlines() if "WARN" in line)
+    for _, _, said, _ in HOSTILE:
+        expected = 3 if "blind" in said else 1  # one stop per blind phase; drops: throttled
+        assert warnings.count(said) == expected, (
+            f"{said!r} {warnings.count(said)} times in\n{warnings}"
+        )
