@@ -17,6 +17,15 @@ from formation_control.avoidance.observation import OBS_LAYOUT_VERSION, obs_widt
 
 POLICY_FORMAT = "formation_control.policy/1"
 MODEL_FILE, CONFIG_FILE = "actor.onnx", "policy.json"
+# what deployment reads from policy.json: key -> type, or a nested schema
+SCHEMA = {
+    "format": str,
+    "observation": {"layout_version": int, "width": int, "n_neighbours": int},
+    "action": {"head": str, "a_max_mps2": float, "beta_max_radps2": float},
+    "onnx": {"input": str, "output": str},
+}
+KIND_NAMES = {int: "an integer", float: "a number", str: "a string"}
+HEADS = ("softmax", "tanh")  # the actor heads the trainer builds (training/networks.py)
 BASE_CONTROLLER = "stream-controller"  # the one base a residual policy may name (observation.base)
 
 
@@ -33,9 +42,33 @@ def read_policy_config(model_dir: str | Path) -> dict:
         config = json.loads(path.read_text())
     except json.JSONDecodeError as exc:
         raise ModelError(f"{path} is not valid JSON ({exc.msg}, line {exc.lineno})") from None
-    if config.get("format") != POLICY_FORMAT:
-        raise ModelError(f"{path}: format '{config.get('format')}' is not '{POLICY_FORMAT}'")
+    problem = schema_problem(config, SCHEMA)
+    if problem:
+        raise ModelError(f"{path}: {problem}")
+    if config["format"] != POLICY_FORMAT:
+        raise ModelError(f"{path}: format '{config['format']}' is not '{POLICY_FORMAT}'")
+    if config["action"]["head"] not in HEADS:
+        raise ModelError(f"{path}: action.head '{config['action']['head']}' is not one of {HEADS}")
     return config
+
+
+def schema_problem(value, schema: dict, where: str = "") -> str | None:
+    """The first key of ``schema`` missing from ``value`` or of the wrong type, as a phrase."""
+    if not isinstance(value, dict):
+        return f"{where.rstrip('.') or 'the file'} is not an object"
+    for key, kind in schema.items():
+        name = f"{where}{key}"
+        if key not in value:
+            return f"missing key '{name}'"
+        if isinstance(kind, dict):
+            problem = schema_problem(value[key], kind, f"{name}.")
+            if problem:
+                return problem
+        elif isinstance(value[key], bool) or not isinstance(
+            value[key], (int, float) if kind is float else kind
+        ):
+            return f"'{name}' is {value[key]!r}, expected {KIND_NAMES[kind]}"
+    return None
 
 
 def check_compatible(config: dict, a_max_mps2: float, beta_max_radps2: float) -> None:

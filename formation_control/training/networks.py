@@ -16,7 +16,7 @@ from __future__ import annotations
 import torch
 from torch import nn
 
-HEADS = ("softmax", "tanh")
+from formation_control.policy.onnx_policy import HEADS
 
 
 def mlp(n_in: int, hidden: tuple[int, ...], n_out: int) -> nn.Sequential:

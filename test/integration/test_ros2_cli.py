@@ -147,6 +147,26 @@ def test_ros2_run_follower_publishes_zero_commands_and_describes_params(workspac
         assert f"Description: {timeout.description}" in out, out
         assert f"Min value: {timeout.min}" in out and f"Max value: {timeout.max}" in out, out
         assert f"Description: {controller.description}" in out, out
+
+        def ros2(command: str, timeout_s: float = 60) -> subprocess.CompletedProcess:
+            return subprocess.run(
+                sourced(workspace, f"timeout -s INT {timeout_s} ros2 {command}"),
+                env=env,
+                capture_output=True,
+                text=True,
+            )
+
+        node_param = "param set --no-daemon --spin-time 3 /follower_controller"
+        # a hold shorter than the time stopped already: the zero commands end at once ...
+        assert "Set parameter successful" in ros2(f"{node_param} stop_hold_s 0.5").stdout
+        assert ros2(f"topic echo --once --no-daemon /cmd_vel {TWIST}", 5).returncode == 124
+        # ... and come back with no hold
+        assert "Set parameter successful" in ros2(f"{node_param} stop_hold_s 0.0").stdout
+        assert ros2(f"topic echo --once --no-daemon /cmd_vel {TWIST}").returncode == 0
+        refused = ros2(f"{node_param} robot_index 2")
+        assert "read-only" in refused.stdout + refused.stderr, refused
+        refused = ros2(f"{node_param} scan_max_age_s 100.0")
+        assert "Set parameter successful" not in refused.stdout, refused
     finally:
         code = ctrl_c(node)
     text = log.read_text()

@@ -77,3 +77,28 @@ def test_every_shipped_policy_and_seed_has_the_same_recipe():
             "config.json",
             "log.csv",
         }
+
+
+@pytest.mark.parametrize(
+    "edit, reason",
+    [
+        (lambda c: c.pop("observation"), "missing key 'observation'"),
+        (lambda c: c["observation"].pop("width"), "missing key 'observation.width'"),
+        (lambda c: c["action"].update(a_max_mps2="fast"), "'action.a_max_mps2' is 'fast'"),
+        (
+            lambda c: c["observation"].update(width=36.5),
+            "'observation.width' is 36.5, expected an integer",
+        ),
+        (lambda c: c["action"].update(head="relu"), "action.head 'relu' is not one of"),
+        (lambda c: c.update(format="other/2"), "format 'other/2' is not"),
+    ],
+)
+def test_a_malformed_policy_config_is_refused_in_one_line(tmp_path, edit, reason):
+    from formation_control.policy.onnx_policy import ModelError, read_policy_config
+
+    config = json.loads((shipped_model_dir("ddpg-stream") / "policy.json").read_text())
+    edit(config)
+    (tmp_path / "policy.json").write_text(json.dumps(config))
+    with pytest.raises(ModelError, match=reason.replace("(", r"\(").replace(".", r"\.")) as err:
+        read_policy_config(tmp_path)
+    assert "\n" not in str(err.value)
