@@ -10,3 +10,4 @@ sim_world:
     min_scan_subscribers: 1
     discovery_timeout_s: 60.0
     wait_for_recorder: false
+    cmd_timeout_s: 0.5

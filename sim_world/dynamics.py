@@ -46,6 +46,13 @@ def clip_inputs(accel: np.ndarray, a_max: float, beta_max: float) -> np.ndarray:
     )
 
 
+def braking_inputs(state: np.ndarray, dt_s: float, a_max: float, beta_max: float) -> np.ndarray:
+    """``[a, beta]`` (..., 2) that bring speed and yaw rate to zero as fast as the limits allow
+    (a base whose command timed out: diff_drive_controller's ``cmd_vel_timeout``)."""
+    stop = np.stack([-state[..., V] / dt_s, -state[..., OMEGA] / dt_s], axis=-1)
+    return clip_inputs(stop, a_max, beta_max)
+
+
 def apply_limits(state: np.ndarray, v_max: float, omega_max: float) -> None:
     """In place: speed to [0, v_max], |omega| to omega_max, heading wrapped to (-pi, pi]."""
     np.clip(state[..., V], 0.0, v_max, out=state[..., V])

@@ -36,6 +36,13 @@ class SimNodeParams:
         False,
         "Before step 0, wait for trial_recorder's /trial_recorder/ready (every topic matched)",
     )
+    cmd_timeout_s: float = spec(
+        0.5,
+        "A robot with no command for this long (simulated time) brakes to rest instead of "
+        "coasting, as diff_drive_controller's cmd_vel_timeout [s]",
+        0.0,
+        60.0,
+    )
 
     def __post_init__(self) -> None:
         if self.mode not in ("lockstep", "realtime"):

@@ -34,6 +34,7 @@ from formation_control.nodes.conversions import (
 from formation_control.nodes.params import SimNodeParams
 from formation_control.nodes.ros_params import declare, refuse_unknown_overrides
 from formation_control.nodes.runner import LATCHED, RELIABLE, run_node
+from sim_world.dynamics import braking_inputs
 from sim_world.metrics import CONTACT_OBSTACLE, CONTACT_PAIR
 from sim_world.params import WorldParams
 from sim_world.world import World
@@ -59,6 +60,7 @@ class SimWorldNode(Node):
         self.missed_deadlines = 0
         self._accel = np.zeros((1, F, 2))
         self._got = np.zeros(F, dtype=bool)
+        self._last_cmd_k = np.zeros(F, dtype=np.int64)  # step of each robot's last command
         self._nav_next: np.ndarray | None = None
         self.pub_clock = self.create_publisher(Clock, "/clock", 10)
         self.pub_scan = [
@@ -171,9 +173,19 @@ class SimWorldNode(Node):
         ):
             self.advance()
 
+    def inputs(self) -> np.ndarray:
+        """(1, F, 2): this step's commands; a robot without one holds its velocity (zero
+        acceleration) until ``cmd_timeout_s`` after its last command, then brakes to rest."""
+        wp = self.world_params
+        self._last_cmd_k[self._got] = self.k
+        timed_out = (self.k - self._last_cmd_k) * wp.dt_s >= self.p.cmd_timeout_s
+        brake = braking_inputs(self.world.state, wp.dt_s, wp.a_max_mps2, wp.beta_max_radps2)
+        held = np.where(timed_out[None, :, None], brake, 0.0)
+        return np.where(self._got[None, :, None], self._accel, held)
+
     def advance(self) -> None:
         nav = None if self._nav_next is None else self._nav_next[None]
-        self.world.step(np.where(self._got[None, :, None], self._accel, 0.0), nav_state=nav)
+        self.world.step(self.inputs(), nav_state=nav)
         self.k += 1
         self._got[:] = False
         self._nav_next = None

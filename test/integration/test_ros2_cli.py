@@ -229,3 +229,34 @@ def test_a_node_that_fails_ends_the_launch_with_its_reason(workspace, tmp_path):
     assert "follower_controller: error: no policy config at /nonexistent" in text, text
     assert "follower_controller exited with code 2" in text and "Traceback" not in text, text
     assert not group_alive(proc.pid)
+
+
+def test_robot_launch_runs_one_controller_on_the_robots_topics(workspace, tmp_path):
+    env = env_for(tmp_path)
+    log = tmp_path / "launch.log"
+    cmd = (
+        "ros2 launch formation_control robot.launch.py namespace:=tb3 robot_index:=1 "
+        "scan_topic:=/tb3/base_scan odom_topic:=/wheel_odom cmd_vel_topic:=/mux/cmd_vel"
+    )
+    proc = start(sourced(workspace, cmd), tmp_path, env, log)
+    try:
+        wait_for(log, "stopping: scan (none yet)", proc, 60)  # the turtlebot3.yaml hold is 0.5 s
+        info = subprocess.run(
+            sourced(
+                workspace, "ros2 node info --no-daemon --spin-time 3 /tb3/follower_controller"
+            ),
+            env=env,
+            capture_output=True,
+            text=True,
+            timeout=60,
+        )
+        out = info.stdout
+        assert "/tb3/base_scan: sensor_msgs/msg/LaserScan" in out, out + info.stderr
+        assert "/wheel_odom: nav_msgs/msg/Odometry" in out, out
+        assert "/mux/cmd_vel: geometry_msgs/msg/Twist" in out, out
+        assert "/tb3/cmd_accel" in out and "/navigator/bearings" in out, out
+    finally:
+        code = ctrl_c(proc)
+    text = log.read_text()
+    assert code == 0 and "Traceback" not in text, text
+    assert "robot 1: ddpg-stream" in text and "timer" in text, text

@@ -86,3 +86,18 @@ def test_input_limits_bound_the_speed_change():
     v0 = world.state[..., 2].copy()
     world.step(np.full((1, p.n_followers, 2), 100.0))
     assert world.state[..., 2] == pytest.approx(v0 + p.a_max_mps2 * p.dt_s)
+
+
+def test_braking_inputs_bring_the_robot_to_rest_within_the_limits():
+    from sim_world.dynamics import braking_inputs, unicycle_step
+
+    p = WorldParams()
+    state = np.array([[[0.0, 0.0, 0.5, 0.3, 0.2]]])  # (W, F, 5): full speed, turning
+    for _ in range(30):
+        u = braking_inputs(state, p.dt_s, p.a_max_mps2, p.beta_max_radps2)
+        assert np.all(np.abs(u[..., 0]) <= p.a_max_mps2) and np.all(
+            np.abs(u[..., 1]) <= p.beta_max_radps2
+        )
+        state = unicycle_step(state, u, p.dt_s)
+    assert state[0, 0, 2] == pytest.approx(0.0, abs=1e-12)
+    assert state[0, 0, 4] == pytest.approx(0.0, abs=1e-12)

@@ -15,7 +15,11 @@ ROOT = Path(__file__).resolve().parents[2]
 PARAMS_DIR = ROOT / "params"
 
 
-KEYS = {"world": "/**", "follower_controller": "/**/follower_controller"}  # else the node's name
+KEYS = {  # else the node's name
+    "world": "/**",
+    "follower_controller": "/**/follower_controller",
+    "turtlebot3": "/**/follower_controller",
+}
 NODE_PARAMS = {
     "sim_world": SimNodeParams,
     "follower_controller": ControllerNodeParams,
@@ -23,6 +27,7 @@ NODE_PARAMS = {
     "trial_recorder": RecorderNodeParams,
 }
 WORLD = field_names(WorldParams)
+ROBOT_FILES = {"turtlebot3": ControllerNodeParams}  # example files for real robots
 
 
 def yaml_section(name):
@@ -38,7 +43,19 @@ def test_yaml_keys_match_dataclasses():
     assert set(yaml_section("world")) == WORLD
     for name, cls in NODE_PARAMS.items():
         assert set(yaml_section(name)) == field_names(cls) - WORLD, name
-    assert sorted(p.stem for p in PARAMS_DIR.glob("*.yaml")) == sorted(["world", *NODE_PARAMS])
+    files = sorted(p.stem for p in PARAMS_DIR.glob("*.yaml"))
+    assert files == sorted(["world", *NODE_PARAMS, *ROBOT_FILES])
+
+
+@pytest.mark.parametrize("name", ROBOT_FILES)
+def test_robot_files_set_valid_values_of_the_node_only(name):
+    cls = ROBOT_FILES[name]
+    section = yaml_section(name)
+    assert set(section) <= field_names(cls) - WORLD, name
+    for key, value in section.items():  # in range, and the node's own checks pass
+        s = param_specs(cls)[key][1]
+        assert not isinstance(value, (int, float)) or s.allows(value), key
+    from_mapping(cls, section)
 
 
 def test_yaml_values_are_the_defaults():

@@ -1,0 +1,81 @@
+"""One follower_controller for a real robot:
+``ros2 launch formation_control robot.launch.py robot_index:=1 scan_topic:=/scan``.
+
+The node runs in the robot's namespace on a timer (``sync: timer``), reads the package's
+``params/world.yaml`` then ``params_file`` (default ``params/turtlebot3.yaml``, a
+TurtleBot3-like lidar), and its lidar, odometry and velocity command topics are remapped to
+the robot's drivers. ``ros2 launch ... --show-args`` lists the arguments.
+"""
+
+import os
+
+from ament_index_python.packages import get_package_share_directory
+from launch.actions import DeclareLaunchArgument, OpaqueFunction
+from launch.substitutions import LaunchConfiguration
+from launch_ros.actions import Node
+
+from formation_control.methods import METHODS
+from launch import LaunchDescription
+
+PACKAGE = "formation_control"
+PARAMS = os.path.join(get_package_share_directory(PACKAGE), "params")
+ARGUMENTS = [  # name, default, description, choices (None: any value)
+    ("namespace", "robot_0", "The robot's namespace (its topics are relative to it)", None),
+    ("robot_index", "0", "This follower's index: its slot and identity", None),
+    (
+        "controller",
+        "ddpg-stream",
+        "ddpg-<cost>, stream-controller, apf-controller or tracking",
+        list(METHODS),
+    ),
+    ("model_dir", "", "Policy directory (actor.onnx, policy.json); empty = shipped one", None),
+    ("params_file", os.path.join(PARAMS, "turtlebot3.yaml"), "The robot's parameter file", None),
+    ("scan_topic", "scan", "The lidar's sensor_msgs/LaserScan topic", None),
+    ("odom_topic", "odom", "The base's nav_msgs/Odometry topic", None),
+    ("cmd_vel_topic", "cmd_vel", "Where velocity commands go (Twist or TwistStamped)", None),
+    (
+        "use_sim_time",
+        "false",
+        "Run on /clock (a simulator) instead of the wall clock",
+        ["true", "false"],
+    ),
+]
+
+
+def nodes(context) -> list[Node]:
+    arg = {name: LaunchConfiguration(name).perform(context) for name, *_ in ARGUMENTS}
+    if not arg["robot_index"].isdigit():
+        raise ValueError(f"launch argument robot_index:={arg['robot_index']!r}: not an index")
+    values = {
+        "robot_index": int(arg["robot_index"]),
+        "controller": arg["controller"],
+        "use_sim_time": arg["use_sim_time"] == "true",
+    }
+    if arg["model_dir"]:
+        values["model_dir"] = arg["model_dir"]
+    return [
+        Node(
+            package=PACKAGE,
+            executable="follower_controller",
+            name="follower_controller",
+            namespace=arg["namespace"],
+            parameters=[os.path.join(PARAMS, "world.yaml"), arg["params_file"], values],
+            remappings=[
+                ("scan", arg["scan_topic"]),
+                ("odom", arg["odom_topic"]),
+                ("cmd_vel", arg["cmd_vel_topic"]),
+            ],
+            output="screen",
+            emulate_tty=True,
+        )
+    ]
+
+
+def generate_launch_description() -> LaunchDescription:
+    return LaunchDescription(
+        [
+            DeclareLaunchArgument(name, default_value=default, description=text, choices=choices)
+            for name, default, text, choices in ARGUMENTS
+        ]
+        + [OpaqueFunction(function=nodes)]
+    )
