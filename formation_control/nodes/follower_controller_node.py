@@ -24,6 +24,7 @@ import time
 import numpy as np
 from geometry_msgs.msg import AccelStamped, Twist, TwistStamped
 from nav_msgs.msg import Odometry
+from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.qos import qos_profile_sensor_data
 from sensor_msgs.msg import LaserScan
@@ -138,8 +139,12 @@ class FollowerControllerNode(Node):
             self.create_subscription(
                 MarkerArray, TOPICS[name], lambda m, n=name: self.on_input(n, m), RELIABLE
             )
+        # ages of the inputs, and the timer mode's steps, on the wall clock (steady): with
+        # use_sim_time a stalled /clock must not stall the watchdog; lockstep runs on the
+        # simulator's time, which stands still while it waits for the commands of a step
+        self.age_clock = Clock(clock_type=ClockType.STEADY_TIME) if p.sync == "timer" else None
         if p.sync == "timer":
-            self.create_timer(p.dt_s, self.on_tick)
+            self.create_timer(p.dt_s, self.on_tick, clock=self.age_clock)
         else:
             self.create_timer(0.1, self.watchdog)
         on_change(self, lambda: self.p, self._set_params)
@@ -172,13 +177,17 @@ class FollowerControllerNode(Node):
             t_ns = stamp_ns(msg.header.stamp)
         if name == "scan":
             self.blind = scan_is_blind(msg.ranges, msg.range_min, msg.range_max)
-        self.latest[name] = (t_ns, self.get_clock().now().nanoseconds, msg)
+        self.latest[name] = (t_ns, self.age_now_ns(), msg)
         if self.p.sync == "lockstep":
             stamps = {self.latest[k][0] for k in INPUTS if k in self.latest}
             if len(self.latest) == len(INPUTS) and len(stamps) == 1 and t_ns > self.last_ns:
                 self.last_ns = t_ns
-                if not self.stop_if_unusable(self.get_clock().now().nanoseconds):
+                if not self.stop_if_unusable():
                     self.compute(t_ns)
+
+    def age_now_ns(self) -> int:
+        """Now on the clock the inputs' ages are measured with."""
+        return (self.age_clock or self.get_clock()).now().nanoseconds
 
     def age_s(self, name: str, now_ns: int) -> float:
         return (now_ns - self.latest[name][1]) * 1e-9
@@ -199,19 +208,18 @@ class FollowerControllerNode(Node):
 
     # --- stepping
     def on_tick(self) -> None:
-        now = self.get_clock().now().nanoseconds
-        if now > 0 and not self.stop_if_unusable(now):
-            self.compute(now)
+        if not self.stop_if_unusable():
+            self.compute(self.get_clock().now().nanoseconds)
 
     def watchdog(self) -> None:
         """Lockstep: stop while an input is too old (node clock: sim time if use_sim_time)."""
-        now = self.get_clock().now().nanoseconds
-        if now > 0:
-            self.stop_if_unusable(now)
+        if self.get_clock().now().nanoseconds > 0:
+            self.stop_if_unusable()
 
-    def stop_if_unusable(self, now_ns: int) -> bool:
+    def stop_if_unusable(self) -> bool:
         """Stop (and say why, when the reasons change) if the inputs cannot be used; False
         when they can, saying so if the robot was stopped."""
+        now_ns = self.age_now_ns()
         reasons = self.unusable(now_ns)
         if not reasons:
             if self.stopped_since is not None:
@@ -226,7 +234,7 @@ class FollowerControllerNode(Node):
         self.stop_reasons = reasons
         held_s = (now_ns - self.stopped_since) * 1e-9
         if self.p.stop_hold_s == 0.0 or held_s <= self.p.stop_hold_s:
-            self.publish(now_ns, 0.0, 0.0, 0.0, 0.0)
+            self.publish(self.get_clock().now().nanoseconds, 0.0, 0.0, 0.0, 0.0)
         return True
 
     def measurements(self, now_ns: int) -> Measurements:
@@ -265,7 +273,7 @@ class FollowerControllerNode(Node):
         )
 
     def compute(self, t_ns: int) -> None:
-        m = self.measurements(self.get_clock().now().nanoseconds)
+        m = self.measurements(self.age_now_ns())
         u = self.controller.act(m)[0, 0]
         a = float(np.clip(u[0], -self.p.a_max_mps2, self.p.a_max_mps2))
         beta = float(np.clip(u[1], -self.p.beta_max_radps2, self.p.beta_max_radps2))

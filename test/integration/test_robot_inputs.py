@@ -218,10 +218,10 @@ def test_commands_at_the_control_rate_and_a_disc_ahead_makes_the_robot_slow_and_
     assert clear_path[-1, 1] > 1.0 and np.abs(clear_path[:, 2]).max() < 0.3
 
     disc = (1.6, 0.0, 0.3)  # on the path, 1.3 m ahead of the robot's front
-    _, path, speeds = drive([disc], 6.0)
+    _, path, speeds = drive([disc], 10.0)
     gap = np.hypot(path[:, 1] - disc[0], path[:, 2] - disc[1]) - disc[2]
     assert gap.min() > 0.1, gap.min()  # never closer than 0.1 m
-    assert np.abs(path[:, 2]).max() > 0.3  # it went round
+    assert path[-1, 1] > disc[0] and np.abs(path[:, 2]).max() > 0.3  # it went round it
     near = np.interp(speeds[:, 0], path[:, 0], gap) < 0.8  # commands while within 0.8 m
     clear_v = np.interp(speeds[near, 0], clear_speeds[:, 0], clear_speeds[:, 1])
     assert speeds[near, 1].mean() < 0.8 * clear_v.mean()  # slower than in the clear
@@ -360,3 +360,33 @@ def test_hostile_inputs_never_crash_the_node_and_stop_the_robot_where_data_is_un
         assert warnings.count(said) == expected, (
             f"{said!r} {warnings.count(said)} times in\n{warnings}"
         )
+
+
+def test_with_sim_time_a_stalled_clock_does_not_stall_the_stop():
+    """A network partition cuts /clock with the data: the controller's watchdog runs on the
+    wall clock, so the robot gets zero commands at the control rate, not its last command."""
+    from rosgraph_msgs.msg import Clock
+
+    proc = start_node("-p", "use_sim_time:=true")
+    rclpy.init()
+    robot = StandInRobot([])
+    clock = robot.node.create_publisher(Clock, "/clock", 10)
+    ticks = robot.node.create_timer(
+        0.01, lambda: clock.publish(Clock(clock=stamp(robot.node, robot.rng)))
+    )
+    try:
+        robot.wait_matched()
+        moving = [m for m in robot.run(3.0) if m.accel.linear.x != 0.0]
+        assert moving  # it drove
+        robot.node.destroy_timer(ticks)  # the partition: no /clock, no data
+        t0 = time.monotonic()
+        while time.monotonic() - t0 < 3.0:
+            robot.executor.spin_once(timeout_sec=0.05)
+        after = [m for t, m in robot.commands if t > t0 + 1.0]  # past the 0.5 s maximum ages
+    finally:
+        robot.close()
+        rclpy.try_shutdown()
+        out = stop_node(proc)
+    assert len(after) >= 15, len(after)  # ~10 Hz for 2 s
+    assert all(m.accel.linear.x == 0.0 and m.accel.angular.z == 0.0 for m in after)
+    assert "stopping: scan (" in out
