@@ -39,6 +39,11 @@ def read_trial(bag: Path) -> dict:
     ``[(stamp, i, x, y, r)]`` in base_link, plus message counts per topic."""
     if not Path(bag).exists():
         raise FileNotFoundError(f"no bag at {bag}")
+    if not (Path(bag) / "metadata.yaml").exists():
+        raise ValueError(
+            f"{bag} has no metadata.yaml (its recorder did not close it): "
+            f"formation-control bag-repair {bag} recovers it"
+        )
     followers: dict[int, dict[int, tuple]] = defaultdict(dict)
     yaw: dict[int, dict[int, float]] = defaultdict(dict)
     cylinders: list[tuple] = []

@@ -325,6 +325,18 @@ def cmd_bag_report(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_bag_repair(args: argparse.Namespace) -> int:
+    from formation_control.bag_repair import UNCLOSED_SUFFIX, repair
+
+    counts = repair(Path(args.bag))
+    print(json.dumps({"messages": counts}, indent=2, sort_keys=True))
+    print(
+        f"rewrote {args.bag}/ closed ({sum(counts.values())} messages); the unclosed "
+        f"original is in {args.bag.rstrip('/')}{UNCLOSED_SUFFIX}/"
+    )
+    return 0
+
+
 def method_name(name: str) -> str:
     if not is_method(name):
         raise argparse.ArgumentTypeError(
@@ -500,6 +512,13 @@ def build_parser() -> argparse.ArgumentParser:
     )
     br.add_argument("--json", help="write the metrics to this JSON file")
     br.set_defaults(func=cmd_bag_report)
+    rp = sub.add_parser(
+        "bag-repair",
+        help="rewrite the bag of a recorder that was killed (no metadata.yaml) as a closed one, "
+        "as ros2 bag reindex does",
+    )
+    rp.add_argument("bag", help="rosbag2 directory (MCAP) left by a killed recorder")
+    rp.set_defaults(func=cmd_bag_repair)
     return parser
 
 

@@ -3,3 +3,4 @@
 trial_recorder:
   ros__parameters:
     bag_path: ""
+    flush_every_s: 0.5

@@ -61,6 +61,13 @@ class RecorderNodeParams:
         "trial_YYYY_MM_DD-HH_MM_SS in the working directory",
     )
     n_followers: int = spec(4, "Followers whose topics are recorded", 1, 32)
+    flush_every_s: float = spec(
+        0.5,
+        "Close the MCAP chunk and flush the file this often (wall clock): a killed recorder "
+        "loses at most this much; formation-control bag-repair closes its bag [s]",
+        0.05,
+        60.0,
+    )
 
 
 @dataclass(frozen=True)

@@ -2,8 +2,9 @@
 
 Messages are written as received: raw subscriptions hand over the CDR bytes, which go into the
 bag untouched (never deserialised and serialised again), stamped with the receive time in the
-node clock. The bag is
-closed on SIGINT/SIGTERM and at shutdown; the count received and written is logged and
+node clock. Every ``flush_every_s`` the pending MCAP chunk is closed and the file flushed, so
+a killed recorder loses at most that much (``formation-control bag-repair`` closes its bag).
+The bag is closed on SIGINT/SIGTERM and at shutdown; the count received and written is logged and
 stored beside the bag (``counts.json``) so a test can check nothing was lost. Once every
 subscription has matched a publisher it says so on ``/trial_recorder/ready`` (std_msgs/Bool,
 transient local), so that a lockstep simulator can wait and the bag misses no step.
@@ -28,6 +29,7 @@ from sensor_msgs.msg import LaserScan
 from std_msgs.msg import Bool, UInt8MultiArray
 from visualization_msgs.msg import MarkerArray
 
+from formation_control.bag_repair import flush
 from formation_control.nodes.params import RecorderNodeParams
 from formation_control.nodes.ros_params import declare, refuse_unknown_overrides
 from formation_control.nodes.runner import LATCHED, run_node
@@ -100,6 +102,11 @@ class TrialRecorder(Node):
         self.ready_timer = self.create_timer(
             0.05, self.check_ready, clock=RosClock(clock_type=ClockType.STEADY_TIME)
         )
+        self.flush_timer = self.create_timer(
+            self.p.flush_every_s,
+            lambda: flush(self.writer),
+            clock=RosClock(clock_type=ClockType.STEADY_TIME),
+        )
         self.get_logger().info(f"recording to {path}")
 
     def check_ready(self) -> None:
@@ -119,6 +126,7 @@ class TrialRecorder(Node):
         if self.closed:
             return
         self.closed = True
+        self.flush_timer.cancel()
         self.writer.close()
         (self.path / "counts.json").write_text(
             json.dumps({"received": self.received, "written": self.written})
