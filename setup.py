@@ -56,6 +56,7 @@ setup(
             "colcon-common-extensions",
             "setuptools<80",
             "ruff==0.17.7",
+            "mcap",  # a standard MCAP reader, to check repaired bags
         ],
     },
     zip_safe=True,

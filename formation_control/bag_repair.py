@@ -57,14 +57,10 @@ def _records(buf: memoryview) -> Iterator[tuple[int, memoryview]]:
         at += 9 + n
 
 
-def _decompress(compression: str, data: memoryview, size: int) -> memoryview:
-    if compression == "":
-        return data
-    if compression == "zstd":
-        import zstandard
-
-        return memoryview(zstandard.ZstdDecompressor().decompress(bytes(data), size))
-    raise ValueError(f"chunk compression '{compression}' is not supported")
+def _chunk_records(compression: str, data: memoryview) -> memoryview:
+    if compression != "":  # the recorder writes uncompressed chunks (rosbags' default)
+        raise ValueError(f"chunk compression '{compression}' is not supported")
+    return data
 
 
 def recover(path: Path) -> tuple[Iterator[Recovered], bool]:
@@ -93,10 +89,9 @@ def recover(path: Path) -> tuple[Iterator[Recovered], bool]:
                 topic, sid = channels[cid]
                 yield Recovered(topic, schemas[sid], log_time, bytes(rec[22:]))
             elif op == CHUNK:
-                (size,) = struct.unpack_from("<Q", rec, 16)
                 compression, at = _string(rec, 28)
                 (n,) = struct.unpack_from("<Q", rec, at)
-                inner = _decompress(compression, rec[at + 8 : at + 8 + n], size)
+                inner = _chunk_records(compression, rec[at + 8 : at + 8 + n])
                 yield from messages(_records(inner))
 
     return messages(_records(buf)), closed

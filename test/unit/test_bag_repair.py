@@ -5,6 +5,7 @@ import shutil
 from pathlib import Path
 
 import pytest
+from mcap.reader import make_reader
 from rosbags.highlevel import AnyReader
 from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import Stores, get_typestore
@@ -49,6 +50,10 @@ def test_a_killed_recorders_bag_is_repaired_with_every_flushed_message(tmp_path)
             for conn, t, raw in reader.messages()
         ]
     assert got == [("ab"[k % 2], 1_000 + k, f"message {k}") for k in range(300)]
+    with open(bag / "killed.mcap", "rb") as f:  # the mcap package's seeking reader
+        reader = make_reader(f)
+        assert reader.get_summary().statistics.message_count == 300
+        assert sum(1 for _ in reader.iter_messages()) == 300
 
 
 def test_a_closed_bag_needs_no_repair(tmp_path):

@@ -25,6 +25,7 @@ PYTHON_KEYS = {
     "hypothesis": "python3-hypothesis",
     "torch": "python3-torch",
     "pettingzoo": None,  # no rosdep key: the tests that need it come with pip install '.[train]'
+    "mcap": None,  # no rosdep key (a test checks repaired bags with it): pip install '.[test]'
 }
 # pip distribution name (setup.py) -> import name
 DISTRIBUTIONS = {"pyyaml": "yaml", "pillow": "PIL"}
