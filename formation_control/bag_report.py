@@ -36,7 +36,8 @@ def read_trial(bag: Path) -> dict:
     """Positions per stamp:
     ``{"followers": {stamp: {i: (x, y)}}, "navigator": {stamp: (x, y)}, "contacts": [...]}``,
     the followers' headings ``{stamp: {i: yaw}}``, the obstacles, the virtual cylinders
-    ``[(stamp, i, x, y, r)]`` in base_link, plus message counts per topic."""
+    ``[(stamp, i, x, y, r)]`` in base_link, the stamps each follower commanded, the /clock
+    stamps, plus message counts per topic."""
     if not Path(bag).exists():
         raise FileNotFoundError(f"no bag at {bag}")
     if not (Path(bag) / "metadata.yaml").exists():
@@ -47,6 +48,8 @@ def read_trial(bag: Path) -> dict:
     followers: dict[int, dict[int, tuple]] = defaultdict(dict)
     yaw: dict[int, dict[int, float]] = defaultdict(dict)
     cylinders: list[tuple] = []
+    commanded: dict[int, set[int]] = defaultdict(set)  # robot -> stamps of its cmd_accel
+    clock: list[int] = []  # the simulator's steps
     navigator: dict[int, tuple] = {}
     obstacles: dict[int, list[tuple]] = {}  # stamp -> [(x, y, radius)] of the present obstacles
     contacts: list[list[int]] = []
@@ -54,12 +57,17 @@ def read_trial(bag: Path) -> dict:
     with AnyReader([Path(bag)], default_typestore=get_typestore(Stores.ROS2_JAZZY)) as reader:
         for conn, _, raw in reader.messages():
             counts[conn.topic] += 1
-            if conn.topic.endswith(("/odom", "/cylinders")) or conn.topic in (
+            if conn.topic.endswith(("/odom", "/cylinders", "/cmd_accel")) or conn.topic in (
                 "/world/contacts",
                 "/world/markers",
+                "/clock",
             ):
                 msg = reader.deserialize(raw, conn.msgtype)
-                if conn.topic.endswith("/cylinders"):
+                if conn.topic == "/clock":
+                    clock.append(int(msg.clock.sec) * 1_000_000_000 + int(msg.clock.nanosec))
+                elif conn.topic.endswith("/cmd_accel"):
+                    commanded[_robot(conn.topic)].add(_stamp(msg))
+                elif conn.topic.endswith("/cylinders"):
                     cylinders += [
                         (_stamp(mk), _robot(conn.topic), mk.pose.position.x, mk.pose.position.y)
                         + (mk.scale.x / 2,)
@@ -90,6 +98,8 @@ def read_trial(bag: Path) -> dict:
         "followers": dict(followers),
         "yaw": dict(yaw),
         "cylinders": cylinders,
+        "commanded": dict(commanded),
+        "clock": clock,
         "navigator": navigator,
         "obstacles": obstacles,
         "contacts": contacts,
@@ -114,6 +124,24 @@ def trial_arrays(trial: dict) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     )
     nav = np.array([trial["navigator"][t] for t in stamps]).reshape(-1, 2)
     return fol, nav, np.array(trial["contacts"], dtype=np.uint8).reshape(-1, n)
+
+
+def command_gaps(trial: dict) -> dict[str, list[list[int]]]:
+    """Per follower with any: the runs of simulator steps ``[first, last]`` (from /clock)
+    whose stamp none of its cmd_accel carries: the steps it was down or late."""
+    out = {}
+    for i in range(n_followers(trial)):
+        got = trial["commanded"].get(i, set())
+        missed = [k for k, t in enumerate(trial["clock"]) if t not in got]
+        runs: list[list[int]] = []
+        for k in missed:
+            if runs and runs[-1][1] == k - 1:
+                runs[-1][1] = k
+            else:
+                runs.append([k, k])
+        if runs:
+            out[f"robot_{i}"] = runs
+    return out
 
 
 def trial_cylinders(trial: dict) -> np.ndarray:

@@ -263,7 +263,7 @@ def spec_values(args: argparse.Namespace, cls: type, skip: set[str] = frozenset(
 
 
 def cmd_demo(args: argparse.Namespace) -> int:
-    from formation_control.bag_report import report, trial_arrays, trial_cylinders
+    from formation_control.bag_report import command_gaps, report, trial_arrays, trial_cylinders
     from formation_control.demo import run_trial
     from formation_control.plots import plot_trial
     from formation_control.profiles import NOISE_PROFILES
@@ -271,7 +271,7 @@ def cmd_demo(args: argparse.Namespace) -> int:
 
     out = Path(args.out)
     try:
-        bag = run_trial(
+        bag, restarts = run_trial(
             args.followers,
             args.steps,
             args.seed,
@@ -281,10 +281,14 @@ def cmd_demo(args: argparse.Namespace) -> int:
             args.command_interface,
             args.mode,
             noise=args.noise,
+            max_restarts=args.max_restarts,
         )
     except RuntimeError as exc:
         print(f"formation-control demo: error: {exc}", file=sys.stderr)
         return 1
+    except KeyboardInterrupt:
+        print(f"formation-control demo: interrupted; every node stopped, bag closed in {out}")
+        return 130
     metrics, trial = report(bag)
     scale, lidar_m = NOISE_PROFILES[args.noise]
     write_json(
@@ -294,6 +298,8 @@ def cmd_demo(args: argparse.Namespace) -> int:
             "noise_profile": args.noise,
             "noise_scale": scale,
             "lidar_noise_std_m": lidar_m,
+            "restarts": restarts,
+            "steps_without_command": command_gaps(trial),
         },
     )
     fol, nav, contacts = trial_arrays(trial)
@@ -454,6 +460,13 @@ def build_parser() -> argparse.ArgumentParser:
         type=float,
         default=1800.0,
         help="give up after this many seconds (default 1800)",
+    )
+    demo.add_argument(
+        "--max-restarts",
+        type=int,
+        default=3,
+        help="restart a follower that dies, this many times in all (default 3); metrics.json "
+        "lists the restarts and each robot's steps without a command",
     )
     demo.add_argument(
         "--out",

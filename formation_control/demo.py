@@ -1,8 +1,11 @@
 """``formation-control demo``: the distributed ROS trial, one process per node, here.
 
 Starts the recorder, the navigator, one follower_controller per robot (namespace robot_<i>)
-and the simulator in lockstep; waits for the simulator to finish its steps; stops everything
-with SIGINT (the recorder closes its bag); then computes the metrics from the bag.
+and the simulator in lockstep; waits for the simulator to finish its steps, restarting a
+follower that dies (up to ``max_restarts`` in all; the others, and the simulator, are
+required); stops everything with SIGINT (the recorder closes its bag); then computes the
+metrics from the bag. Ctrl-C stops the trial the same way (the bag is closed) and raises
+KeyboardInterrupt.
 """
 
 from __future__ import annotations
@@ -37,8 +40,10 @@ def run_trial(
     mode: str = "lockstep",
     noise: str | None = None,
     params_dir: Path | None = None,
-) -> Path:
-    """Run the trial; returns the bag path. Raises RuntimeError with a one-line reason.
+    max_restarts: int = 3,
+) -> tuple[Path, list[dict]]:
+    """Run the trial; returns the bag path and the followers restarted (node, exit code, wall
+    time into the trial). Raises RuntimeError with a one-line reason.
     ``command_interface``: the simulator drives the robots from 'accel' (cmd_accel) or 'vel'
     (cmd_vel);
     ``mode``: the simulator's 'lockstep' or 'realtime' (10 Hz wall clock); ``noise``: a named
@@ -71,10 +76,13 @@ def run_trial(
         return [arg for f in files for arg in ("--params-file", str(f))]
 
     procs: dict[str, subprocess.Popen] = {}
+    cmds: dict[str, list[str]] = {}
+    restarts: list[dict] = []
 
     def start(name: str, cmd: list[str]) -> None:
+        cmds[name] = cmd
         procs[name] = subprocess.Popen(
-            cmd, env=env, stdout=open(logs / f"{name}.log", "w"), stderr=subprocess.STDOUT
+            cmd, env=env, stdout=open(logs / f"{name}.log", "a"), stderr=subprocess.STDOUT
         )
 
     try:
@@ -127,11 +135,17 @@ def run_trial(
         t0 = time.monotonic()
         with tqdm(total=steps, desc="ROS trial", unit="step", disable=None) as bar:
             while sim.poll() is None:
-                for name, p in procs.items():
-                    if p.poll() is not None and name != "sim_world":
+                for name, p in list(procs.items()):
+                    if p.poll() is None or name == "sim_world":
+                        continue
+                    if not name.startswith("robot_") or len(restarts) >= max_restarts:
                         raise RuntimeError(
                             f"node {name} exited with code {p.returncode} (see {logs / name}.log)"
                         )
+                    t = time.monotonic() - t0
+                    restarts.append({"node": name, "exit_code": p.returncode, "at_s": round(t, 2)})
+                    bar.write(f"{name} exited with code {p.returncode}: restarting it")
+                    start(name, cmds[name])
                 if time.monotonic() - t0 > timeout_s:
                     raise RuntimeError(
                         f"trial did not finish within {timeout_s:.0f} s (see {logs})"
@@ -145,6 +159,7 @@ def run_trial(
                 f"sim_world exited with code {sim.returncode} (see {logs / 'sim_world.log'})"
             )
     finally:
+        interrupt = signal.signal(signal.SIGINT, signal.SIG_IGN)  # a second Ctrl-C waits too
         for p in procs.values():
             if p.poll() is None:
                 p.send_signal(signal.SIGINT)
@@ -153,7 +168,8 @@ def run_trial(
                 p.wait(timeout=15)
             except subprocess.TimeoutExpired:
                 p.kill()
-    return bag
+        signal.signal(signal.SIGINT, interrupt)
+    return bag, restarts
 
 
 def _steps_logged(log: Path) -> int:

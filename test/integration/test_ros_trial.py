@@ -32,7 +32,7 @@ def trial(request, tmp_path_factory):
     os.environ["ROS_DOMAIN_ID"] = str(120 + os.getpid() % 100)
     out = tmp_path_factory.mktemp("trial")
     controller, interface = request.param
-    bag = run_trial(
+    bag, _ = run_trial(
         FOLLOWERS, STEPS, SEED, out, controller, timeout_s=300, command_interface=interface
     )
     return controller, bag, report(bag)
@@ -92,7 +92,7 @@ def test_realtime_trial_is_paced_by_the_wall_clock(tmp_path):
     the trial's simulated duration (lockstep runs this trial several times faster)."""
     os.environ["ROS_DOMAIN_ID"] = str(120 + os.getpid() % 100)
     steps = 30
-    bag = run_trial(
+    bag, _ = run_trial(
         FOLLOWERS, steps, SEED, tmp_path, "stream-controller", timeout_s=300, mode="realtime"
     )
     metrics, data = report(bag)
@@ -123,7 +123,7 @@ def test_the_params_files_are_the_trials_one_source(tmp_path):
     world = yaml.safe_load((params / "world.yaml").read_text())
     world["/**"]["ros__parameters"].update(nav_v_max_mps=0.2, noise_scale=0.0)
     (params / "world.yaml").write_text(yaml.safe_dump(world))
-    bag = run_trial(
+    bag, _ = run_trial(
         FOLLOWERS,
         80,
         SEED,
