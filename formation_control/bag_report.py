@@ -109,7 +109,10 @@ def read_trial(bag: Path) -> dict:
 
 def n_followers(trial: dict) -> int:
     """Followers of a trial: one more than the highest robot index with odometry."""
-    return 1 + max(i for per in trial["followers"].values() for i in per)
+    robots = [i for per in trial["followers"].values() for i in per]
+    if not robots:
+        raise ValueError("no follower odometry in the bag (did the trial start?)")
+    return 1 + max(robots)
 
 
 def trial_arrays(trial: dict) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

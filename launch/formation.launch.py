@@ -20,6 +20,7 @@ from launch_ros.actions import Node
 from formation_control.methods import METHODS
 from formation_control.profiles import NOISE_PROFILES
 from launch import LaunchDescription
+from sim_world.params import WorldParams, param_specs
 
 PACKAGE = "formation_control"
 TRUE = ("true", "True", "1")
@@ -45,7 +46,8 @@ ARGUMENTS = [  # name, default, description, choices (None: any value)
     (
         "noise",
         "",
-        "Noise profile of the simulated world (empty = params/world.yaml as it is)",
+        "Noise profile of the simulated world; empty = params/world.yaml as it is (the "
+        "paper's noise; formation-control demo defaults to 'low')",
         ["", *NOISE_PROFILES],
     ),
     ("record", "true", "Record every trial topic to a rosbag2 (MCAP) bag", ["true", "false"]),
@@ -70,17 +72,19 @@ def _arg(context, name: str) -> str:
     return LaunchConfiguration(name).perform(context)
 
 
-def _int(context, name: str, lowest: int) -> int:
+def _int(context, name: str, lowest: int, highest: int = 2**31 - 1) -> int:
     text = _arg(context, name)
-    if not text.lstrip("-").isdigit() or int(text) < lowest:
-        raise ValueError(f"launch argument {name}:={text!r}: expected an integer >= {lowest}")
+    if not text.lstrip("-").isdigit() or not lowest <= int(text) <= highest:
+        raise ValueError(
+            f"launch argument {name}:={text!r}: expected an integer in [{lowest}, {highest}]"
+        )
     return int(text)
 
 
 def nodes(context) -> list[Node]:
-    n = _int(context, "followers", 1)
+    n = _int(context, "followers", 1, int(param_specs(WorldParams)["n_followers"][1].max))
     seed = _int(context, "seed", 0)
-    steps = _int(context, "steps", 0)
+    steps = _int(context, "steps", 0, 10**9)
     sim_time = _arg(context, "use_sim_time") in TRUE
     record = _arg(context, "record") in TRUE
     respawn = _arg(context, "respawn") in TRUE

@@ -1,7 +1,10 @@
-"""The nodes' console scripts (``ros2 run formation_control <node>``). Each takes SIGINT and
-SIGTERM as a stop request before it imports its node's module (numpy, numba, onnxruntime,
-rclpy: seconds on a cold start), so that Ctrl-C while a node starts ends it as quietly as
-Ctrl-C later. ``python -m formation_control.nodes.entry <node> --ros-args ...`` does the same.
+"""The nodes' console scripts (``ros2 run formation_control <node>``).
+
+Each takes SIGINT and SIGTERM as a stop request before it imports its node's module (numpy,
+numba, onnxruntime, rclpy: seconds on a cold start), so that Ctrl-C while a node starts ends
+it as quietly as Ctrl-C later. Left before it: Python's own start-up and the script wrapper
+(colcon's setuptools wrapper imports importlib.metadata first, ~0.1 s).
+``python -m formation_control.nodes.entry <node> --ros-args ...`` does the same.
 """
 
 from __future__ import annotations
