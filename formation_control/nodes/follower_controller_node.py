@@ -58,8 +58,12 @@ from sim_world.sensing import Measurements
 
 INPUTS = ("scan", "odom", "relative", "bearings")
 REQUIRED = ("scan", "odom", "bearings")  # without a fresh one the robot stops
-TOPICS = {"scan": "scan", "odom": "odom", "relative": "relative_agents"}
-TOPICS["bearings"] = "/navigator/bearings"
+TOPICS = {  # input -> its topic (relative to the robot's namespace but the broadcast)
+    "scan": "scan",
+    "odom": "odom",
+    "relative": "relative_agents",
+    "bearings": "/navigator/bearings",
+}
 WARN_EVERY_S = 5.0  # a warning's reason is repeated at most this often
 
 
@@ -111,15 +115,13 @@ class FollowerControllerNode(Node):
         )
         self.controller.reset()
         self.n_agents = len(p.slot_angles_deg) + 1  # the navigator is agent 0
-        # name -> (stamp [ns], receive time [ns, node clock], message) of the last good one
+        # name -> (stamp [ns], receive time [ns, age clock], message) of the last good one
         self.latest: dict[str, tuple[int, int, object]] = {}
         self.blind = False  # the last good scan had no usable reading
         self.last_ns = -1  # stamp of the last lockstep step
-        self.stopped_since: int | None = None  # node clock [ns] when the robot was stopped
+        self.stopped_since: int | None = None  # age clock [ns] when the robot was stopped
         self.stop_reasons: tuple[str, ...] = ()
-        self.warn = ReasonThrottle(
-            self.get_logger().warning, lambda: time.monotonic(), WARN_EVERY_S
-        )
+        self.warn = ReasonThrottle(self.get_logger().warning, time.monotonic, WARN_EVERY_S)
         frame = f"robot_{p.robot_index}/base_link"
         # one command message of each type, refilled every step (publish serialises it at once)
         self.cmd_accel = AccelStamped()
@@ -171,7 +173,7 @@ class FollowerControllerNode(Node):
         if reason:
             self.warn(f"{TOPICS[name]}: message dropped: {reason}")
             return
-        if name == "relative" or name == "bearings":
+        if name in ("relative", "bearings"):
             t_ns = markers_stamp_ns(msg, self.latest.get(name, (-1,))[0])
         else:
             t_ns = stamp_ns(msg.header.stamp)
@@ -228,8 +230,8 @@ class FollowerControllerNode(Node):
             return False
         if self.stopped_since is None:
             self.stopped_since = now_ns
-        stale_kinds = tuple(r.split(" ")[0] for r in reasons)
-        if stale_kinds != tuple(r.split(" ")[0] for r in self.stop_reasons):
+        causes = tuple(r.split(" (")[0] for r in reasons)  # without the ages, which change
+        if causes != tuple(r.split(" (")[0] for r in self.stop_reasons):
             self.get_logger().warning(f"stopping: {'; '.join(reasons)}")
         self.stop_reasons = reasons
         held_s = (now_ns - self.stopped_since) * 1e-9
