@@ -46,6 +46,7 @@ setup(
             "ros-jazzy-visualization-msgs",
             "ros-jazzy-std-msgs",
             "ros-jazzy-rosgraph-msgs",
+            "ros-jazzy-diagnostic-msgs",
             "rosbags",
         ],
         # training only; deployment (the nodes, evaluate) runs the actor through onnxruntime

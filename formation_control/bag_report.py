@@ -37,7 +37,7 @@ def read_trial(bag: Path) -> dict:
     ``{"followers": {stamp: {i: (x, y)}}, "navigator": {stamp: (x, y)}, "contacts": [...]}``,
     the followers' headings ``{stamp: {i: yaw}}``, the obstacles, the virtual cylinders
     ``[(stamp, i, x, y, r)]`` in base_link, the stamps each follower commanded, the /clock
-    stamps, plus message counts per topic."""
+    stamps, the simulator's published counts, plus message counts per topic."""
     if not Path(bag).exists():
         raise FileNotFoundError(f"no bag at {bag}")
     if not (Path(bag) / "metadata.yaml").exists():
@@ -50,6 +50,7 @@ def read_trial(bag: Path) -> dict:
     cylinders: list[tuple] = []
     commanded: dict[int, set[int]] = defaultdict(set)  # robot -> stamps of its cmd_accel
     clock: list[int] = []  # the simulator's steps
+    published: dict[str, int] = {}  # the simulator's count per topic, its latest report
     navigator: dict[int, tuple] = {}
     obstacles: dict[int, list[tuple]] = {}  # stamp -> [(x, y, radius)] of the present obstacles
     contacts: list[list[int]] = []
@@ -61,9 +62,14 @@ def read_trial(bag: Path) -> dict:
                 "/world/contacts",
                 "/world/markers",
                 "/clock",
+                "/sim_world/published",
             ):
                 msg = reader.deserialize(raw, conn.msgtype)
-                if conn.topic == "/clock":
+                if conn.topic == "/sim_world/published":
+                    counts_now = {kv.key: int(kv.value) for kv in msg.status[0].values}
+                    if sum(counts_now.values()) >= sum(published.values()):
+                        published = counts_now
+                elif conn.topic == "/clock":
                     clock.append(int(msg.clock.sec) * 1_000_000_000 + int(msg.clock.nanosec))
                 elif conn.topic.endswith("/cmd_accel"):
                     commanded[_robot(conn.topic)].add(_stamp(msg))
@@ -100,6 +106,7 @@ def read_trial(bag: Path) -> dict:
         "cylinders": cylinders,
         "commanded": dict(commanded),
         "clock": clock,
+        "published": published,
         "navigator": navigator,
         "obstacles": obstacles,
         "contacts": contacts,
@@ -127,6 +134,14 @@ def trial_arrays(trial: dict) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     )
     nav = np.array([trial["navigator"][t] for t in stamps]).reshape(-1, 2)
     return fol, nav, np.array(trial["contacts"], dtype=np.uint8).reshape(-1, n)
+
+
+def lost_messages(trial: dict) -> dict[str, int]:
+    """Per topic the simulator published on: published - recorded, from its last report on
+    /sim_world/published (what it sent up to then); {} for a bag without that topic."""
+    return {
+        topic: sent - trial["counts"].get(topic, 0) for topic, sent in trial["published"].items()
+    }
 
 
 def command_gaps(trial: dict) -> dict[str, list[list[int]]]:

@@ -263,7 +263,13 @@ def spec_values(args: argparse.Namespace, cls: type, skip: set[str] = frozenset(
 
 
 def cmd_demo(args: argparse.Namespace) -> int:
-    from formation_control.bag_report import command_gaps, report, trial_arrays, trial_cylinders
+    from formation_control.bag_report import (
+        command_gaps,
+        lost_messages,
+        report,
+        trial_arrays,
+        trial_cylinders,
+    )
     from formation_control.demo import run_trial
     from formation_control.plots import plot_trial
     from formation_control.profiles import NOISE_PROFILES
@@ -300,6 +306,7 @@ def cmd_demo(args: argparse.Namespace) -> int:
             "lidar_noise_std_m": lidar_m,
             "restarts": restarts,
             "steps_without_command": command_gaps(trial),
+            "lost_messages": lost_messages(trial),
         },
     )
     fol, nav, contacts = trial_arrays(trial)
@@ -321,11 +328,12 @@ def cmd_demo(args: argparse.Namespace) -> int:
 
 
 def cmd_bag_report(args: argparse.Namespace) -> int:
-    from formation_control.bag_report import report
+    from formation_control.bag_report import lost_messages, report
 
     params = world_params(args.params) if args.params else None
     metrics, trial = report(Path(args.bag), params)
-    print(json.dumps({"metrics": metrics, "messages": trial["counts"]}, indent=2, sort_keys=True))
+    out = {"metrics": metrics, "messages": trial["counts"], "lost": lost_messages(trial)}
+    print(json.dumps(out, indent=2, sort_keys=True))
     if args.json:
         write_json(Path(args.json), {k: round(v, 6) for k, v in metrics.items()})
     return 0

@@ -1,10 +1,12 @@
 """``sim_world``: owns the world (the same core as training) and publishes each robot's sensors.
 
-Per follower i under ``robot_<i>/``: ``scan`` (LaserScan, sensor-data QoS), ``odom``
-(Odometry), ``relative_agents`` (MarkerArray, one marker per other agent, id = agent index);
-``/navigator/antenna`` (what agent 0's antenna array measures), ``/world/markers``,
-``/world/contacts`` (per follower: 0 free, bit 1 touching an obstacle, bit 2 another follower)
-and ``/clock``. Reads ``robot_<i>/cmd_accel`` (or ``cmd_vel``) and
+Per follower i under ``robot_<i>/``: ``scan`` (LaserScan, reliable: it matches sensor-data
+subscribers too), ``odom`` (Odometry), ``relative_agents`` (MarkerArray, one marker per other
+agent, id = agent index); ``/navigator/antenna`` (what agent 0's antenna array measures),
+``/world/markers``, ``/world/contacts`` (per follower: 0 free, bit 1 touching an obstacle,
+bit 2 another follower), ``/clock``, and after every step ``/sim_world/published``
+(diagnostic_msgs/DiagnosticArray: how many messages it has published on each topic, so a
+recording can count what it lost). Reads ``robot_<i>/cmd_accel`` (or ``cmd_vel``) and
 ``/navigator/odom``. Lockstep: step k+1 starts when every command stamped t_k and the
 navigator's state for t_{k+1} arrived, or the deadline passed (counted as a miss).
 """
@@ -14,10 +16,10 @@ from __future__ import annotations
 import time
 
 import numpy as np
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import AccelStamped, Twist
 from nav_msgs.msg import Odometry
 from rclpy.node import Node
-from rclpy.qos import qos_profile_sensor_data
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import LaserScan
 from std_msgs.msg import Bool, UInt8MultiArray
@@ -63,9 +65,10 @@ class SimWorldNode(Node):
         self._last_cmd_k = np.zeros(F, dtype=np.int64)  # step of each robot's last command
         self._nav_next: np.ndarray | None = None
         self.pub_clock = self.create_publisher(Clock, "/clock", 10)
+        # reliable: a recorder subscribing reliably loses no scan, while the controllers'
+        # best-effort (sensor data) subscriptions match it as well
         self.pub_scan = [
-            self.create_publisher(LaserScan, f"robot_{i}/scan", qos_profile_sensor_data)
-            for i in range(F)
+            self.create_publisher(LaserScan, f"robot_{i}/scan", RELIABLE) for i in range(F)
         ]
         self.pub_odom = [
             self.create_publisher(Odometry, f"robot_{i}/odom", RELIABLE) for i in range(F)
@@ -77,6 +80,10 @@ class SimWorldNode(Node):
         self.pub_antenna = self.create_publisher(MarkerArray, "/navigator/antenna", RELIABLE)
         self.pub_world = self.create_publisher(MarkerArray, "/world/markers", RELIABLE)
         self.pub_contacts = self.create_publisher(UInt8MultiArray, "/world/contacts", RELIABLE)
+        self.pub_published = self.create_publisher(
+            DiagnosticArray, "/sim_world/published", RELIABLE
+        )
+        self.published: dict[str, int] = {}  # topic -> messages published on it
         for i in range(F):
             if self.p.command_interface == "accel":
                 self.create_subscription(
@@ -193,10 +200,11 @@ class SimWorldNode(Node):
             self.world.obstacle_contact[0] * CONTACT_OBSTACLE
             + self.world.pair_contact[0] * CONTACT_PAIR
         )
-        self.pub_contacts.publish(UInt8MultiArray(data=kinds.astype(np.uint8).tolist()))
+        self.send(self.pub_contacts, UInt8MultiArray(data=kinds.astype(np.uint8).tolist()))
         if self.k % 100 == 0:
             self.get_logger().info(f"step {self.k} done")
         if self.p.steps and self.k >= self.p.steps:
+            self.publish_counts(self.k * self.world_params.dt_s)
             self.get_logger().info(
                 f"done: {self.k} steps, {self.missed_deadlines} missed deadlines"
             )
@@ -206,12 +214,13 @@ class SimWorldNode(Node):
     def publish_step(self) -> None:
         w, t = self.world, self.k * self.world_params.dt_s
         m = w.measure()
-        self.pub_clock.publish(Clock(clock=stamp(t)))
+        self.send(self.pub_clock, Clock(clock=stamp(t)))
         F = w.n_followers
         ids = np.arange(F + 1)
         for i in range(F):
-            self.pub_odom[i].publish(
-                state_to_odometry(w.state[0, i], t, "world", f"robot_{i}/base_link")
+            self.send(
+                self.pub_odom[i],
+                state_to_odometry(w.state[0, i], t, "world", f"robot_{i}/base_link"),
             )
             others = ids != i + 1
             rel = bearings_to_markers(
@@ -222,19 +231,37 @@ class SimWorldNode(Node):
                 f"robot_{i}/base_link",
                 "relative",
             )
-            self.pub_rel[i].publish(mark_out_of_range(rel, m.in_range[0, i, others]))
+            self.send(self.pub_rel[i], mark_out_of_range(rel, m.in_range[0, i, others]))
         ant = bearings_to_markers(
             ids[1:], np.ones(F), m.broadcast_bearing_rad[0], t, "world", "antenna"
         )
-        self.pub_antenna.publish(mark_out_of_range(ant, m.broadcast_valid[0]))
-        self.pub_world.publish(self.world_markers(t))
+        self.send(self.pub_antenna, mark_out_of_range(ant, m.broadcast_valid[0]))
+        self.send(self.pub_world, self.world_markers(t))
         for i in range(F):
-            self.pub_scan[i].publish(
+            self.send(
+                self.pub_scan[i],
                 ranges_to_scan(
                     m.scan_m[0, i], w.geom, t, f"robot_{i}/base_link", self.world_params.dt_s
-                )
+                ),
             )
+        self.publish_counts(t)
         self._t_publish = time.monotonic()
+
+    def send(self, pub, msg) -> None:
+        pub.publish(msg)
+        self.published[pub.topic_name] = self.published.get(pub.topic_name, 0) + 1
+
+    def publish_counts(self, t: float) -> None:
+        """How many messages went out on each topic so far (this message not included)."""
+        status = DiagnosticStatus(
+            level=DiagnosticStatus.OK,
+            name="sim_world: messages published",
+            hardware_id="sim_world",
+            values=[KeyValue(key=k, value=str(v)) for k, v in sorted(self.published.items())],
+        )
+        msg = DiagnosticArray(status=[status])
+        msg.header.stamp = stamp(t)
+        self.pub_published.publish(msg)
 
     def world_markers(self, t: float) -> MarkerArray:
         out = MarkerArray()

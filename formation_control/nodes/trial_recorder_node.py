@@ -16,12 +16,13 @@ import json
 import time
 from pathlib import Path
 
+from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import AccelStamped, PoseStamped, Twist
 from nav_msgs.msg import Odometry
 from rclpy.clock import Clock as RosClock
 from rclpy.clock import ClockType
 from rclpy.node import Node
-from rclpy.qos import QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
+from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import Stores, get_typestore
 from rosgraph_msgs.msg import Clock
@@ -51,10 +52,11 @@ def trial_topics(n_followers: int) -> list[tuple[str, type, QoSProfile]]:
         ("/navigator/goal", PoseStamped, RELIABLE),
         ("/world/contacts", UInt8MultiArray, RELIABLE),
         ("/world/markers", MarkerArray, RELIABLE),
+        ("/sim_world/published", DiagnosticArray, RELIABLE),
     ]
     for i in range(n_followers):
         topics += [
-            (f"/robot_{i}/scan", LaserScan, qos_profile_sensor_data),
+            (f"/robot_{i}/scan", LaserScan, RELIABLE),  # the simulator's scans are reliable
             (f"/robot_{i}/odom", Odometry, RELIABLE),
             (f"/robot_{i}/cmd_accel", AccelStamped, RELIABLE),
             (f"/robot_{i}/cmd_vel", Twist, RELIABLE),

@@ -193,6 +193,8 @@ def test_ros2_launch_runs_its_steps_and_records_a_bag(workspace, tmp_path):
     )
     assert report.returncode == 0, report.stderr
     counts = json.loads(report.stdout)["messages"]
+    lost = json.loads(report.stdout)["lost"]  # nothing the simulator published was lost
+    assert lost and not any(lost.values()), lost
     for i in range(2):  # the simulator's 100 steps, every one recorded
         for topic in ("scan", "odom", "cmd_accel", "cmd_vel", "relative_agents", "cylinders"):
             assert counts[f"/robot_{i}/{topic}"] == 100, counts

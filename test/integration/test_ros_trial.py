@@ -8,7 +8,7 @@ import re
 import numpy as np
 import pytest
 
-from formation_control.bag_report import report, trial_arrays
+from formation_control.bag_report import lost_messages, report, trial_arrays
 from formation_control.demo import run_trial
 from formation_control.methods import controller_factory
 from formation_control.rollout import run_episodes
@@ -52,6 +52,8 @@ def test_bag_has_every_topic_with_consistent_counts(trial):
     assert counts["/world/contacts"] == STEPS
     assert counts["/navigator/antenna"] == STEPS
     assert counts["/navigator/odom"] == STEPS
+    lost = lost_messages(data)  # against the simulator's own counts
+    assert len(lost) == 3 * FOLLOWERS + 4 and not any(lost.values()), lost  # every sim topic
     written = json.loads((bag / "counts.json").read_text())
     assert written["received"] == written["written"] == sum(counts.values())
     assert set(metrics) == set(METRIC_KEYS) and all(np.isfinite(v) for v in metrics.values())
