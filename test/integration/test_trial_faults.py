@@ -4,6 +4,9 @@ this process records every follower command with its arrival time."""
 
 from __future__ import annotations
 
+import json
+import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -24,14 +27,24 @@ FOLLOWERS = 2
 SLOTS = [0.0, 180.0]
 
 
-def start(tmp: Path, node: str, full_name: str, values: dict, *ros: str) -> subprocess.Popen:
+def start(
+    tmp: Path, node: str, full_name: str, values: dict, *ros: str, prefix: tuple = ()
+) -> subprocess.Popen:
     """A node with world.yaml, its own file and this trial's values keyed by its full name
-    (as the demo and the launch file pass them)."""
+    (as the demo and the launch file pass them); ``prefix``: e.g. ``ip netns exec NS``."""
     params = resources.params_dir()
     override = tmp / f"{full_name.strip('/').replace('/', '_')}.yaml"
     override.write_text(yaml.safe_dump({full_name: {"ros__parameters": values}}))
     files = [params / "world.yaml", params / f"{node}.yaml", override]
-    cmd = [sys.executable, "-m", "formation_control.nodes.entry", node, "--ros-args", *ros]
+    cmd = [
+        *prefix,
+        sys.executable,
+        "-m",
+        "formation_control.nodes.entry",
+        node,
+        "--ros-args",
+        *ros,
+    ]
     cmd += [arg for f in files for arg in ("--params-file", str(f))]
     log = (tmp / f"{full_name.strip('/').replace('/', '_')}.log").open("w")
     return subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT)
@@ -132,3 +145,120 @@ def test_a_follower_frozen_for_2_s_comes_back_and_the_other_goes_on(trial):
     other = [c for c in probe.got[0] if t_stop < c[0] < t_cont]
     assert len(other) >= 15 and probe.moving_after(0, t_stop)  # the other kept driving
     assert all(p.poll() is None for p in procs.values())
+
+
+# the probe on the followers' host: every cmd_accel with its arrival time, written at SIGINT
+PROBE = """
+import json, signal, sys, time
+import rclpy
+from geometry_msgs.msg import AccelStamped
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+from rclpy.signals import SignalHandlerOptions
+stop = []
+signal.signal(signal.SIGINT, lambda *_: stop.append(True))
+rclpy.init(signal_handler_options=SignalHandlerOptions.NO)
+node = rclpy.create_node("command_probe")
+got = {i: [] for i in range(int(sys.argv[2]))}
+qos = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE)
+for i in got:
+    node.create_subscription(AccelStamped, f"/robot_{i}/cmd_accel", lambda m, i=i: got[i].append(
+        (time.monotonic(), m.accel.linear.x, m.accel.angular.z)), qos)
+while not stop:
+    rclpy.spin_once(node, timeout_sec=0.02)
+open(sys.argv[1], "w").write(json.dumps(got))
+"""
+
+
+def ip(*args: str) -> None:
+    subprocess.run(["ip", *args], check=True, capture_output=True, text=True)
+
+
+@pytest.fixture
+def two_hosts():
+    """Two network namespaces joined by a veth pair: two hosts for DDS."""
+    if shutil.which("ip") is None or os.geteuid() != 0:
+        pytest.skip("needs root and iproute2 (ip netns) for two network namespaces")
+    names = (f"fca{os.getpid()}", f"fcb{os.getpid()}")
+    try:
+        for ns in names:
+            ip("netns", "add", ns)
+    except subprocess.CalledProcessError as exc:
+        pytest.skip(f"ip netns add failed: {exc.stderr.strip()}")
+    veth = (f"fva{os.getpid() % 10000}", f"fvb{os.getpid() % 10000}")
+    try:
+        ip("link", "add", veth[0], "type", "veth", "peer", "name", veth[1])
+        for k, (ns, dev) in enumerate(zip(names, veth)):
+            ip("link", "set", dev, "netns", ns)
+            ip("-n", ns, "addr", "add", f"10.77.0.{k + 1}/24", "dev", dev)
+            ip("-n", ns, "link", "set", "lo", "up")
+            ip("-n", ns, "link", "set", dev, "up")
+            ip("-n", ns, "route", "add", "224.0.0.0/4", "dev", dev)  # DDS discovery
+        yield names, veth
+    finally:
+        for ns in names:
+            subprocess.run(["ip", "netns", "del", ns], capture_output=True)
+
+
+def test_a_5_s_partition_stops_every_follower_and_they_resume(tmp_path, two_hosts, monkeypatch):
+    """Simulator and navigator on one host, the followers and the probe on the other; the
+    link is cut for 5 s: zero commands within 0.6 s of the cut on every follower, commands
+    again within 1 s of the link's return."""
+    (host_a, host_b), (veth_a, _) = two_hosts
+    monkeypatch.setenv("ROS_AUTOMATIC_DISCOVERY_RANGE", "SUBNET")  # across the veth
+    on_a, on_b = ("ip", "netns", "exec", host_a), ("ip", "netns", "exec", host_b)
+    world = {"n_followers": FOLLOWERS, "slot_angles_deg": SLOTS}
+    sim_values = {**world, "mode": "realtime", "min_scan_subscribers": 1}
+    procs = [
+        start(tmp_path, "navigator", "/navigator", {**world, "use_sim_time": True}, prefix=on_a),
+        start(tmp_path, "sim_world", "/sim_world", sim_values, prefix=on_a),
+    ]
+    for i in range(FOLLOWERS):
+        values = {"robot_index": i, "slot_angles_deg": SLOTS, "use_sim_time": True}
+        values["controller"] = "stream-controller"
+        procs.append(
+            start(
+                tmp_path,
+                "follower_controller",
+                f"/robot_{i}/follower_controller",
+                values,
+                "-r",
+                f"__ns:=/robot_{i}",
+                prefix=on_b,
+            )
+        )
+    record = tmp_path / "commands.json"
+    probe_log = (tmp_path / "probe.log").open("w")
+    probe = subprocess.Popen(
+        [*on_b, sys.executable, "-c", PROBE, str(record), str(FOLLOWERS)],
+        stdout=probe_log,
+        stderr=subprocess.STDOUT,
+    )
+    try:
+        log = tmp_path / "sim_world.log"
+        t0 = time.monotonic()
+        while "all nodes matched: starting" not in log.read_text():
+            assert time.monotonic() - t0 < 90, "the trial did not start across the hosts"
+            time.sleep(0.2)
+        time.sleep(3.0)
+        t_cut = time.monotonic()
+        ip("-n", host_a, "link", "set", veth_a, "down")
+        time.sleep(5.0)
+        ip("-n", host_a, "link", "set", veth_a, "up")
+        t_back = time.monotonic()
+        time.sleep(4.0)
+        probe.send_signal(signal.SIGINT)
+    finally:
+        for p in procs:
+            p.send_signal(signal.SIGINT)
+        for p in procs:
+            p.wait(timeout=30)
+    probe.wait(timeout=30)
+    assert record.exists(), (tmp_path / "probe.log").read_text()
+    got = {int(k): v for k, v in json.loads(record.read_text()).items()}
+    for i, commands in got.items():
+        moving = [t for t, a, b in commands if a != 0.0 or b != 0.0]
+        assert any(t < t_cut for t in moving), f"robot_{i} never drove"
+        during = [t for t, _, _ in commands if t_cut + 0.6 < t < t_back]
+        assert len(during) >= 30, f"robot_{i}: {len(during)} commands during the cut"
+        assert not [t for t in moving if t_cut + 0.6 < t < t_back], f"robot_{i} drove on"
+        assert [t for t in moving if t_back < t < t_back + 1.0], f"robot_{i} did not resume"
