@@ -91,15 +91,20 @@ def test_sigkill_loses_at_most_the_last_second_and_bag_repair_closes_the_bag(tmp
     assert recovered <= len(sent)
 
 
-def test_two_sigints_during_close_leave_a_closed_bag(tmp_path):
+def two_sigints(proc):
+    proc.send_signal(signal.SIGINT)
+    time.sleep(0.002)
+    proc.send_signal(signal.SIGINT)
+
+
+@pytest.mark.parametrize(
+    "stop",
+    [two_sigints, lambda proc: proc.send_signal(signal.SIGTERM)],
+    ids=["2xSIGINT", "SIGTERM"],
+)
+def test_a_stopped_recorder_leaves_a_closed_bag_with_every_message(tmp_path, stop):
     bag = tmp_path / "bag"
-
-    def two_sigints(proc):
-        proc.send_signal(signal.SIGINT)
-        time.sleep(0.002)
-        proc.send_signal(signal.SIGINT)
-
-    sent, code, out = record(bag, 2.0, two_sigints)
+    sent, code, out = record(bag, 2.0, stop)
     assert code == 0 and "Traceback" not in out, out
     counts = json.loads((bag / "counts.json").read_text())
     assert counts["written"] == counts["received"] == contacts_in(bag) == len(sent)
