@@ -262,3 +262,20 @@ def test_robot_launch_runs_one_controller_on_the_robots_topics(workspace, tmp_pa
     text = log.read_text()
     assert code == 0 and "Traceback" not in text, text
     assert "robot 1: ddpg-stream" in text and "timer" in text, text
+
+
+def test_a_long_lockstep_trial_started_node_by_node_loses_nothing(workspace, tmp_path):
+    """3000 steps under ros2 launch (which starts the nodes one by one): every message the
+    simulator published, by its own count on /sim_world/published, is in the bag."""
+    bag = tmp_path / "bag"
+    cmd = "ros2 launch formation_control formation.launch.py followers:=2 steps:=3000"
+    proc = start(
+        sourced(workspace, f"{cmd} bag_path:={bag}"), tmp_path, env_for(tmp_path), tmp_path / "log"
+    )
+    assert proc.wait(timeout=600) == 0, (tmp_path / "log").read_text()
+    report = subprocess.run(
+        [str(BIN / "formation-control"), "bag-report", str(bag)], capture_output=True, text=True
+    )
+    out = json.loads(report.stdout)
+    assert out["messages"]["/robot_1/scan"] == out["messages"]["/clock"] == 3000
+    assert len(out["lost"]) == 3 * 2 + 4 and not any(out["lost"].values()), out["lost"]
