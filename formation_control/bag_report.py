@@ -138,9 +138,13 @@ def trial_arrays(trial: dict) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 def lost_messages(trial: dict) -> dict[str, int]:
     """Per topic the simulator published on: published - recorded, from its last report on
-    /sim_world/published (what it sent up to then); {} for a bag without that topic."""
+    /sim_world/published in the bag (what it had sent by then; {} for a bag without that
+    topic). Messages it sent after that report and the bag holds (at most the last step's)
+    are not held against it: the floor is 0. What a killed recorder lost after its last flush
+    took the last report with it, so it does not show here."""
     return {
-        topic: sent - trial["counts"].get(topic, 0) for topic, sent in trial["published"].items()
+        topic: max(0, sent - trial["counts"].get(topic, 0))
+        for topic, sent in trial["published"].items()
     }
 
 

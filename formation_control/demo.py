@@ -42,8 +42,9 @@ def run_trial(
     params_dir: Path | None = None,
     max_restarts: int = 3,
 ) -> tuple[Path, list[dict]]:
-    """Run the trial; returns the bag path and the followers restarted (node, exit code, wall
-    time into the trial). Raises RuntimeError with a one-line reason.
+    """Run the trial; returns the bag path and the followers restarted (node, exit code, and
+    ``at_s``: wall-clock seconds since the nodes were started, not simulated time). Raises
+    RuntimeError with a one-line reason.
     ``command_interface``: the simulator drives the robots from 'accel' (cmd_accel) or 'vel'
     (cmd_vel);
     ``mode``: the simulator's 'lockstep' or 'realtime' (10 Hz wall clock); ``noise``: a named
