@@ -91,6 +91,11 @@ def world_spec(name: str, description: str):
     return spec(default, description, s.min, s.max)
 
 
+def max_age_spec(description: str):
+    """One input's maximum age in the follower_controller: default, range, settable live."""
+    return spec(0.5, description, 0.01, 60.0, dynamic=True)
+
+
 @dataclass(frozen=True)
 class ControllerNodeParams:
     robot_index: int = spec(
@@ -131,26 +136,16 @@ class ControllerNodeParams:
         "stamps (a robot's drivers); 'lockstep': step when scan, odom, relative and bearings "
         "of one stamp have arrived (the simulator's deterministic trial)",
     )
-    scan_max_age_s: float = spec(
-        0.5, "Stop while the last good scan is older than this [s]", 0.01, 60.0, dynamic=True
+    scan_max_age_s: float = max_age_spec("Stop while the last good scan is older than this [s]")
+    odom_max_age_s: float = max_age_spec(
+        "Stop while the last good odometry is older than this [s]"
     )
-    odom_max_age_s: float = spec(
-        0.5, "Stop while the last good odometry is older than this [s]", 0.01, 60.0, dynamic=True
+    bearings_max_age_s: float = max_age_spec(
+        "Stop while the navigator's last broadcast is older than this [s]"
     )
-    bearings_max_age_s: float = spec(
-        0.5,
-        "Stop while the navigator's last broadcast is older than this [s]",
-        0.01,
-        60.0,
-        dynamic=True,
-    )
-    relative_max_age_s: float = spec(
-        0.5,
+    relative_max_age_s: float = max_age_spec(
         "Relative measurements older than this are not used (the robot estimates its error "
-        "without neighbours) [s]",
-        0.01,
-        60.0,
-        dynamic=True,
+        "without neighbours) [s]"
     )
     stop_hold_s: float = spec(
         0.0,

@@ -83,7 +83,8 @@ class SimWorldNode(Node):
         self.pub_published = self.create_publisher(
             DiagnosticArray, "/sim_world/published", RELIABLE
         )
-        self.published: dict[str, int] = {}  # topic -> messages published on it
+        # publisher -> messages it published (named by topic only when reported)
+        self.published: dict = {}
         for i in range(F):
             if self.p.command_interface == "accel":
                 self.create_subscription(
@@ -249,15 +250,16 @@ class SimWorldNode(Node):
 
     def send(self, pub, msg) -> None:
         pub.publish(msg)
-        self.published[pub.topic_name] = self.published.get(pub.topic_name, 0) + 1
+        self.published[pub] = self.published.get(pub, 0) + 1
 
     def publish_counts(self, t: float) -> None:
         """How many messages went out on each topic so far (this message not included)."""
+        counts = {pub.topic_name: n for pub, n in self.published.items()}
         status = DiagnosticStatus(
             level=DiagnosticStatus.OK,
             name="sim_world: messages published",
             hardware_id="sim_world",
-            values=[KeyValue(key=k, value=str(v)) for k, v in sorted(self.published.items())],
+            values=[KeyValue(key=k, value=str(v)) for k, v in sorted(counts.items())],
         )
         msg = DiagnosticArray(status=[status])
         msg.header.stamp = stamp(t)
