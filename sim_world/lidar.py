@@ -1,10 +1,10 @@
 """2-D lidar: beams cast from each follower against obstacle discs and the other followers.
 
 Inside the numeric core, as in a LaserScan (REP 117), a beam with no return reads ``+inf``;
-``finalize_returns`` is the one place that decides what is a return.
-The fast path (numba, one thread-parallel loop over agents) only visits the beams inside the
-angular span of each disc in range; ``cast_reference`` is the plain per-ray loop it is tested
-against.
+``finalize_returns`` specifies what is a return. The fast paths (numba, thread-parallel) only
+visit the beams inside the angular span of each disc in range: ``cast`` gives true ranges,
+``scan`` the noisy readings in one pass. ``cast_reference`` (a plain per-ray loop) and
+``finalize_returns`` are what they are tested against.
 """
 
 from __future__ import annotations
@@ -44,78 +44,140 @@ def _ray_disc(ox: float, oy: float, ux: float, uy: float, cx: float, cy: float, 
 _ray_disc_jit = numba.njit(cache=True, inline="always")(_ray_disc)
 
 
+@numba.njit(cache=True, inline="always")
+def _cast_robot(
+    pos, heading, obs_c, obs_r, body_r, w, i, angle_min, inc, n_beams, range_max, out
+):  # pragma: no cover - jit
+    """True ranges of robot ``i`` of world ``w`` into ``out[w, i]``: only the beams inside the
+    angular span of each disc in range are cast."""
+    n_robots = heading.shape[1]
+    n_obs = obs_r.shape[1]
+    two_pi = 2.0 * math.pi
+    ox, oy, h = pos[w, i, 0], pos[w, i, 1], heading[w, i]
+    for b in range(n_beams):
+        out[w, i, b] = math.inf
+    for d in range(n_obs + n_robots):
+        if d < n_obs:
+            cx, cy, r = obs_c[w, d, 0], obs_c[w, d, 1], obs_r[w, d]
+        else:
+            j = d - n_obs
+            if j == i:
+                continue
+            cx, cy, r = pos[w, j, 0], pos[w, j, 1], body_r
+        if r <= 0.0:
+            continue
+        dx, dy = cx - ox, cy - oy
+        dist = math.sqrt(dx * dx + dy * dy)
+        if dist - r >= range_max:
+            continue
+        if dist <= r:
+            for b in range(n_beams):
+                out[w, i, b] = 0.0
+            continue
+        half = math.asin(r / dist)  # angular half-width of the disc
+        lo = (math.atan2(dy, dx) - h - half - angle_min) % two_pi
+        hi = lo + 2.0 * half
+        for shift in (0.0, two_pi):
+            b0 = max(0, int(math.ceil((lo - shift) / inc)))
+            b1 = min(n_beams - 1, int(math.floor((hi - shift) / inc)))
+            for b in range(b0, b1 + 1):
+                a = h + (angle_min + inc * b)
+                t = _ray_disc_jit(ox, oy, math.cos(a), math.sin(a), cx, cy, r)
+                if t < out[w, i, b] and t < range_max:
+                    out[w, i, b] = t
+
+
 @numba.njit(parallel=True, cache=True)
 def _cast_kernel(
     pos, heading, obs_c, obs_r, body_r, angle_min, inc, n_beams, range_max, out
 ):  # pragma: no cover - jit
     n_worlds, n_robots = heading.shape
-    n_obs = obs_r.shape[1]
-    two_pi = 2.0 * math.pi
     for agent in numba.prange(n_worlds * n_robots):
-        w = agent // n_robots
-        i = agent % n_robots
-        ox, oy, h = pos[w, i, 0], pos[w, i, 1], heading[w, i]
-        for b in range(n_beams):
-            out[w, i, b] = math.inf
-        for d in range(n_obs + n_robots):
-            if d < n_obs:
-                cx, cy, r = obs_c[w, d, 0], obs_c[w, d, 1], obs_r[w, d]
-            else:
-                j = d - n_obs
-                if j == i:
-                    continue
-                cx, cy, r = pos[w, j, 0], pos[w, j, 1], body_r
-            if r <= 0.0:
-                continue
-            dx, dy = cx - ox, cy - oy
-            dist = math.sqrt(dx * dx + dy * dy)
-            if dist - r >= range_max:
-                continue
-            if dist <= r:
-                for b in range(n_beams):
-                    out[w, i, b] = 0.0
-                continue
-            half = math.asin(r / dist)  # angular half-width of the disc
-            lo = (math.atan2(dy, dx) - h - half - angle_min) % two_pi
-            hi = lo + 2.0 * half
-            for shift in (0.0, two_pi):
-                b0 = max(0, int(math.ceil((lo - shift) / inc)))
-                b1 = min(n_beams - 1, int(math.floor((hi - shift) / inc)))
-                for b in range(b0, b1 + 1):
-                    a = h + (angle_min + inc * b)
-                    t = _ray_disc_jit(ox, oy, math.cos(a), math.sin(a), cx, cy, r)
-                    if t < out[w, i, b] and t < range_max:
-                        out[w, i, b] = t
+        _cast_robot(
+            pos,
+            heading,
+            obs_c,
+            obs_r,
+            body_r,
+            agent // n_robots,
+            agent % n_robots,
+            angle_min,
+            inc,
+            n_beams,
+            range_max,
+            out,
+        )
 
 
 @numba.njit(parallel=True, cache=True)
-def _noise_kernel(out, noise_std, range_min, range_max, pool, cursor):  # pragma: no cover - jit
-    """``finalize_returns`` in place, drawing one pool entry per return, in beam order."""
-    n_worlds, n_robots, n_beams = out.shape
+def _scan_kernel(
+    pos,
+    heading,
+    obs_c,
+    obs_r,
+    body_r,
+    angle_min,
+    inc,
+    n_beams,
+    range_max,
+    noise_std,
+    range_min,
+    pool,
+    cursor,
+    out,
+):  # pragma: no cover - jit
+    """Cast, then ``finalize_returns`` drawing one pool entry per return in robot-then-beam
+    order, then round to float32 as a LaserScan carries ranges: one pass per world."""
+    n_worlds, n_robots = heading.shape
     for w in numba.prange(n_worlds):
         k = cursor[w]
         for i in range(n_robots):
+            _cast_robot(
+                pos, heading, obs_c, obs_r, body_r, w, i, angle_min, inc, n_beams, range_max, out
+            )
             for b in range(n_beams):
                 t = out[w, i, b]
                 if t < range_max:
                     t = max(t + noise_std * pool[w, k], range_min)
                     k += 1
-                out[w, i, b] = t if t < range_max else math.inf
+                out[w, i, b] = np.float32(t) if t < range_max else math.inf
         cursor[w] = k
 
 
-def add_noise_inplace(ranges_m: np.ndarray, noise_std_m: float, geom: BeamGeometry, pool) -> None:
-    """``finalize_returns`` on C-contiguous float64 true ranges (W, R, B), in place, with noise
-    drawn only for returns from a ``rng.NormalPool``.
-
-    Equivalent to ``finalize_returns(true, noise_std * draws, geom)`` where ``draws`` hold each
-    world's next pool entries at its returns, in robot-then-beam order.
-    """
-    n_robots, n_beams = ranges_m.shape[1:]
-    pool.reserve(n_robots * n_beams)
-    _noise_kernel(
-        ranges_m, float(noise_std_m), geom.range_min_m, geom.range_max_m, pool.buffer, pool.cursor
+def scan(
+    pos_m: np.ndarray,
+    heading_rad: np.ndarray,
+    obs_centre_m: np.ndarray,
+    obs_radius_m: np.ndarray,
+    body_radius_m: float,
+    geom: BeamGeometry,
+    noise_std_m: float,
+    pool,
+) -> np.ndarray:
+    """Noisy readings (W, R, n_beams), ``+inf`` = no return, in one pass: ``cast``, then
+    ``finalize_returns`` with noise drawn only for returns from a ``rng.NormalPool`` (each
+    world's next entries, in robot-then-beam order), rounded to float32 as a LaserScan carries
+    them, so offline and ROS runs read the same numbers. Arguments as for ``cast``."""
+    n_robots = heading_rad.shape[1]
+    pool.reserve(n_robots * geom.n_beams)
+    out = np.empty((*heading_rad.shape, geom.n_beams))
+    _scan_kernel(
+        np.ascontiguousarray(pos_m, dtype=np.float64),
+        np.ascontiguousarray(heading_rad, dtype=np.float64),
+        np.ascontiguousarray(obs_centre_m, dtype=np.float64),
+        np.ascontiguousarray(obs_radius_m, dtype=np.float64),
+        float(body_radius_m),
+        geom.angle_min_rad,
+        geom.angle_increment_rad,
+        geom.n_beams,
+        geom.range_max_m,
+        float(noise_std_m),
+        geom.range_min_m,
+        pool.buffer,
+        pool.cursor,
+        out,
     )
+    return out
 
 
 def cast(

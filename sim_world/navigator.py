@@ -8,6 +8,7 @@ is ``nav_heading_gain * heading error`` clipped to ``nav_omega_max`` (docs/WORLD
 from __future__ import annotations
 
 import math
+from typing import Iterable, Sequence
 
 import numpy as np
 
@@ -35,20 +36,42 @@ def goal_reached(state: np.ndarray, goal_m: np.ndarray, params: WorldParams) -> 
     return np.hypot(*(goal_m - state[:, [X, Y]]).T) <= params.nav_goal_tolerance_m
 
 
-class NavigatorPlan:
-    """One world's navigator: initial heading and goal sequence from its own generator, so the
-    offline world and the ROS navigator node given the same world seed drive the same path."""
+class Navigators:
+    """The navigators of ``W`` worlds as one batched state, stepped in one vectorised call.
 
-    def __init__(self, params: WorldParams, rng: np.random.Generator) -> None:
-        self.params, self._rng = params, rng
-        self.state = np.zeros(5)  # [x, y, v, alpha, omega]
-        self.state[ALPHA] = rng.uniform(-math.pi, math.pi)
-        self.goal_m = next_goal(params, rng, self.state[[X, Y]], self.state[ALPHA])
+    Each world's initial heading and goal sequence come from its own generator, touched only
+    when that world starts or reaches a goal, so world ``s`` drives the same path alone, in a
+    batch, and in the ROS navigator node given the same world seed.
+    """
+
+    def __init__(self, params: WorldParams, generators: Sequence[np.random.Generator]) -> None:
+        self.params = params
+        self._rngs = list(generators)
+        self.state = np.zeros((len(self._rngs), 5))  # (W, 5) [x, y, v, alpha, omega]
+        self.goal_m = np.zeros((len(self._rngs), 2))  # (W, 2)
+        self.reset_at(range(len(self._rngs)))
+
+    def reset_at(
+        self, worlds: Iterable[int], generators: Sequence[np.random.Generator] | None = None
+    ) -> None:
+        """Start ``worlds`` afresh at the origin, at rest; from new generators if given (one per
+        world)."""
+        for k, w in enumerate(worlds):
+            if generators is not None:
+                self._rngs[w] = generators[k]
+            rng = self._rngs[w]
+            self.state[w] = 0.0
+            self.state[w, ALPHA] = rng.uniform(-math.pi, math.pi)
+            self.goal_m[w] = next_goal(
+                self.params, rng, self.state[w, [X, Y]], self.state[w, ALPHA]
+            )
 
     def step(self) -> np.ndarray:
-        """Advance one dt; draw the next goal when this one is reached. Returns the new state
-        (5,)."""
-        self.state = navigator_step(self.state[None], self.goal_m[None], self.params)[0]
-        if goal_reached(self.state[None], self.goal_m[None], self.params)[0]:
-            self.goal_m = next_goal(self.params, self._rng, self.goal_m, self.state[ALPHA])
+        """Advance every world one dt; a world that reaches its goal draws the next one.
+        Returns the new state (W, 5)."""
+        self.state = navigator_step(self.state, self.goal_m, self.params)
+        for w in np.flatnonzero(goal_reached(self.state, self.goal_m, self.params)):
+            self.goal_m[w] = next_goal(
+                self.params, self._rngs[w], self.goal_m[w], self.state[w, ALPHA]
+            )
         return self.state

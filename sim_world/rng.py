@@ -34,6 +34,13 @@ class BlockNormal:
         self._buf = np.empty((len(generators), block, *shape))  # (n_worlds, block, *shape)
         self._next = block
 
+    def reseed(self, world: int, generator: np.random.Generator) -> None:
+        """Give ``world`` a new stream from this step on: the rest of the current block is
+        drawn from it now, so its draws are the new stream's in order, as for a fresh world."""
+        self._gens[world] = generator
+        if self._next < self._block:
+            generator.standard_normal(out=self._buf[world, self._next :])
+
     def draw(self) -> np.ndarray:
         """Next step's draws, ``(n_worlds, *shape)``."""
         if self._next == self._block:
@@ -58,6 +65,11 @@ class NormalPool:
         self._gens = generators
         self.buffer = np.empty((len(generators), size))  # (W, size)
         self.cursor = np.full(len(generators), size, dtype=np.int64)  # (W,) next unused draw
+
+    def reseed(self, world: int, generator: np.random.Generator) -> None:
+        """Give ``world`` a new stream; its pool is refilled from it at the next ``reserve``."""
+        self._gens[world] = generator
+        self.cursor[world] = self.buffer.shape[1]
 
     def reserve(self, n: int) -> None:
         """Make sure every world has at least ``n`` unused draws (refilling the whole pool)."""

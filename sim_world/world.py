@@ -7,15 +7,15 @@ contacts -> navigator goals -> obstacle respawn.
 
 from __future__ import annotations
 
-from typing import Sequence
+from typing import Iterable, Sequence
 
 import numpy as np
 
 from sim_world import lidar, scenario
 from sim_world.beams import BeamGeometry
 from sim_world.contact import obstacle_clearance, resolve_contacts
-from sim_world.dynamics import ALPHA, X, Y, apply_limits, clip_inputs, process_noise, unicycle_step
-from sim_world.navigator import NavigatorPlan
+from sim_world.dynamics import ALPHA, X, Y, follower_step
+from sim_world.navigator import Navigators
 from sim_world.params import WorldParams
 from sim_world.rng import BlockNormal, NormalPool, world_generators
 from sim_world.sensing import Measurements, measure_agents
@@ -25,14 +25,27 @@ class World:
     """Batched world state; every random draw of world ``w`` comes from ``seeds[w]``."""
 
     def __init__(self, params: WorldParams, seeds: Sequence[int]) -> None:
-        self.params = params
+        p = self.params = params
         self.seeds = [int(s) for s in seeds]
-        self.n_worlds = len(self.seeds)
-        self.n_followers = params.n_followers
+        W = self.n_worlds = len(self.seeds)
+        F = self.n_followers = params.n_followers
         self.geom = BeamGeometry.from_params(params)
         self.slots_m = scenario.formation_slots(params)  # (F, 2)
         self._noise_std = params.noise_scale * np.sqrt(params.process_noise_cov)  # (5,)
-        self.reset()
+        gens = [world_generators(s) for s in self.seeds]
+        self._scenario_rng = [g["scenario"] for g in gens]
+        self.navigators = Navigators(p, [g["navigator"] for g in gens])
+        self._process = BlockNormal([g["process"] for g in gens], (F, 5))
+        self._lidar = NormalPool([g["lidar"] for g in gens])
+        self._sensing = BlockNormal([g["sensing"] for g in gens], (F, 2 * (F + 1) + 1))
+        self.nav_state = self.navigators.state.copy()  # (W, 5) navigator [x, y, v, alpha, omega]
+        self.state = np.zeros((W, F, 5))  # (W, F, 5) followers
+        self.obs_centre_m = np.zeros((W, p.obstacles_max, 2))  # (W, O, 2)
+        self.obs_radius_m = np.zeros((W, p.obstacles_max))  # (W, O), 0 = absent
+        self.contact = np.zeros((W, F), dtype=bool)  # (W, F) with an obstacle or another follower
+        self.obstacle_contact = np.zeros((W, F), dtype=bool)  # (W, F)
+        self.pair_contact = np.zeros((W, F), dtype=bool)  # (W, F)
+        self._place(range(W))
 
     def reset(self) -> None:
         """Start every world afresh from its seed: followers on their slots, at rest.
@@ -40,46 +53,66 @@ class World:
         Nothing is measured here: every ``measure()`` draws noise, so a run's first
         measurement is the caller's, offline and in the ROS simulator alike.
         """
-        p, W, F = self.params, self.n_worlds, self.n_followers
-        gens = [world_generators(s) for s in self.seeds]
-        self._scenario_rng = [g["scenario"] for g in gens]
-        self._navigators = [NavigatorPlan(p, g["navigator"]) for g in gens]
-        self._process = BlockNormal([g["process"] for g in gens], (F, 5))
-        self._lidar = NormalPool([g["lidar"] for g in gens])
-        self._sensing = BlockNormal([g["sensing"] for g in gens], (F, 2 * (F + 1) + 1))
-        self.step_count = 0
-        self.nav_state = np.stack(
-            [nav.state for nav in self._navigators]
-        )  # (W, 5) navigator [x, y, v, alpha, omega]
-        self.state = np.zeros((W, F, 5))  # (W, F, 5) followers
-        self.state[..., :2] = self.slots_m[None]
-        self.state[..., ALPHA] = self.nav_state[:, None, ALPHA]
-        self.obs_centre_m = np.zeros((W, p.obstacles_max, 2))  # (W, O, 2)
-        self.obs_radius_m = np.zeros((W, p.obstacles_max))  # (W, O), 0 = absent
-        for w, rng in enumerate(self._scenario_rng):
+        self.reset_at(range(self.n_worlds))
+
+    def reset_at(self, worlds: Iterable[int], seeds: Sequence[int] | None = None) -> None:
+        """Start ``worlds`` afresh, each from its seed (or from ``seeds``, one per world, which
+        become theirs), while the others run on: afterwards world ``w`` draws exactly what a
+        new ``World`` of seed ``seeds[w]`` would."""
+        worlds = [int(w) for w in worlds]
+        if seeds is not None:
+            if len(seeds) != len(worlds):
+                raise ValueError(f"{len(worlds)} worlds to reset but {len(seeds)} seeds")
+            for w, s in zip(worlds, seeds):
+                self.seeds[w] = int(s)
+        gens = [world_generators(self.seeds[w]) for w in worlds]
+        for w, g in zip(worlds, gens):
+            self._scenario_rng[w] = g["scenario"]
+            self._process.reseed(w, g["process"])
+            self._lidar.reseed(w, g["lidar"])
+            self._sensing.reseed(w, g["sensing"])
+        self.navigators.reset_at(worlds, [g["navigator"] for g in gens])
+        self._place(worlds)
+
+    def _place(self, worlds: Iterable[int]) -> None:
+        """Followers of ``worlds`` on their slots at rest, facing the navigator's heading, and
+        the episode's obstacles, from the scenario streams."""
+        p = self.params
+        for w in worlds:
+            self.nav_state[w] = self.navigators.state[w]
+            self.state[w] = 0.0
+            self.state[w, :, :2] = self.slots_m
+            self.state[w, :, ALPHA] = self.nav_state[w, ALPHA]
             self.obs_centre_m[w], self.obs_radius_m[w] = scenario.sample_obstacles(
-                p, rng, self.nav_state[w, :2], self.slots_m + self.nav_state[w, :2]
+                p,
+                self._scenario_rng[w],
+                self.nav_state[w, :2],
+                self.slots_m + self.nav_state[w, :2],
             )
-        self.contact = np.zeros((W, F), dtype=bool)  # (W, F) with an obstacle or another follower
-        self.obstacle_contact = np.zeros((W, F), dtype=bool)  # (W, F)
-        self.pair_contact = np.zeros((W, F), dtype=bool)  # (W, F)
+            self.contact[w] = self.obstacle_contact[w] = self.pair_contact[w] = False
 
     def step(self, accel: np.ndarray, nav_state: np.ndarray | None = None) -> np.ndarray:
         """Advance one dt with follower inputs ``accel`` (W, F, 2) = [a, beta]; returns contacts
         (W, F).
 
         ``nav_state`` (W, 5), if given, is the navigator's next state from elsewhere (the ROS
-        navigator node); otherwise each world's own ``NavigatorPlan`` advances it.
+        navigator node); otherwise the batched ``Navigators`` advance it.
         """
         p = self.params
-        u = clip_inputs(np.asarray(accel, dtype=np.float64), p.a_max_mps2, p.beta_max_radps2)
-        nxt = unicycle_step(self.state, u, p.dt_s)
-        nxt += process_noise(self.state, self._noise_std, self._process.draw())
-        apply_limits(nxt, p.v_max_mps, p.omega_max_radps)
-        self.state = nxt
+        self.state = follower_step(
+            self.state,
+            accel,
+            self._noise_std,
+            self._process.draw(),
+            p.dt_s,
+            p.a_max_mps2,
+            p.beta_max_radps2,
+            p.v_max_mps,
+            p.omega_max_radps,
+        )
         if nav_state is None:
-            nav_state = np.stack([nav.step() for nav in self._navigators])
-        self.nav_state = np.asarray(nav_state, dtype=np.float64).copy()
+            nav_state = self.navigators.step()
+        self.nav_state = np.array(nav_state, dtype=np.float64)
         self.obstacle_contact, self.pair_contact = resolve_contacts(
             self.state, self.obs_centre_m, self.obs_radius_m, p.body_radius_m
         )
@@ -95,13 +128,12 @@ class World:
                 self.nav_state[w, ALPHA],
                 self.state[w, :, :2],
             )
-        self.step_count += 1
         return self.contact
 
     @property
     def goal_m(self) -> np.ndarray:
         """Current navigator goal of every world: (W, 2)."""
-        return np.stack([nav.goal_m for nav in self._navigators])
+        return self.navigators.goal_m.copy()
 
     def tracking_error(self) -> np.ndarray:
         """True e_i = p_i - p_0 - eta_i (eq. 6): (W, F, 2)."""
@@ -120,30 +152,27 @@ class World:
 
     def scan(self) -> np.ndarray:
         """Noisy lidar of every follower: (W, F, B), +inf = no return."""
-        ranges = lidar.cast(
+        return lidar.scan(
             self.state[..., :2],
             self.state[..., ALPHA],
             self.obs_centre_m,
             self.obs_radius_m,
             self.params.body_radius_m,
             self.geom,
+            self.params.lidar_noise_std_m,
+            self._lidar,
         )
-        lidar.add_noise_inplace(ranges, self.params.lidar_noise_std_m, self.geom, self._lidar)
-        # a LaserScan carries float32 ranges: round here so offline and ROS runs read the same
-        # numbers
-        return ranges.astype(np.float32).astype(np.float64)
 
     def measure(self) -> Measurements:
         """Everything the followers sense at the current step."""
-        p, F = self.params, self.n_followers
-        n = self._sensing.draw()  # (W, F, 2N + 1)
+        p = self.params
         agents = measure_agents(
             self.agent_positions(),
             self.state[..., ALPHA],
             p.connection_zone_m,
-            p.range_noise_std_m * n[..., : F + 1],
-            p.bearing_noise_std_rad * n[..., F + 1 : 2 * F + 2],
-            p.bearing_noise_std_rad * n[..., -1],
+            p.range_noise_std_m,
+            p.bearing_noise_std_rad,
+            self._sensing.draw(),
         )
         return Measurements(
             scan_m=self.scan(),

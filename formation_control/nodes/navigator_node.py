@@ -20,7 +20,7 @@ from formation_control.nodes.conversions import stamp_ns, state_to_odometry
 from formation_control.nodes.params import NavigatorNodeParams
 from formation_control.nodes.ros_params import declare, refuse_unknown_overrides
 from formation_control.nodes.runner import RELIABLE, run_node
-from sim_world.navigator import NavigatorPlan, goal_reached, navigator_step
+from sim_world.navigator import Navigators, goal_reached, navigator_step
 from sim_world.params import WorldParams
 from sim_world.rng import world_generators
 
@@ -33,9 +33,9 @@ class NavigatorNode(Node):
         refuse_unknown_overrides(self)
         if len(self.p.goals_xy_m) % 2:
             raise ValueError("goals_xy_m needs an even number of values (x, y pairs)")
-        self.plan = NavigatorPlan(
-            self.world_params, world_generators(self.p.world_seed)["navigator"]
-        )
+        self.plan = Navigators(
+            self.world_params, [world_generators(self.p.world_seed)["navigator"]]
+        )  # one world
         self.fixed_goals = [np.array(g) for g in np.reshape(self.p.goals_xy_m, (-1, 2))]
         self.k = 0
         self.pub_odom = self.create_publisher(Odometry, "/navigator/odom", RELIABLE)
@@ -48,18 +48,14 @@ class NavigatorNode(Node):
         self.get_logger().info(f"new goal ({msg.pose.position.x:.2f}, {msg.pose.position.y:.2f})")
 
     def step(self) -> np.ndarray:
+        """The next state (5,): toward the seed's goals, or the fixed ones."""
         if not self.fixed_goals:
-            return self.plan.step()
-        state = navigator_step(
-            self.plan.state[None], self.fixed_goals[0][None], self.world_params
-        )[0]
-        if (
-            goal_reached(state[None], self.fixed_goals[0][None], self.world_params)[0]
-            and len(self.fixed_goals) > 1
-        ):
+            return self.plan.step()[0]
+        goal = self.fixed_goals[0][None]  # (1, 2)
+        self.plan.state = navigator_step(self.plan.state, goal, self.world_params)
+        if goal_reached(self.plan.state, goal, self.world_params)[0] and len(self.fixed_goals) > 1:
             self.fixed_goals.pop(0)
-        self.plan.state = state
-        return state
+        return self.plan.state[0]
 
     def on_antenna(self, msg: MarkerArray) -> None:
         self.pub_bearings.publish(

@@ -84,23 +84,20 @@ def test_returns_beyond_range_become_no_return():
     )
 
 
-def test_pooled_noise_equals_finalize_returns():
+def test_scan_is_cast_then_finalize_returns_with_pooled_noise_in_float32():
+    from sim_world.lidar import scan
     from sim_world.rng import NormalPool
 
-    true = cast(*random_world(np.random.default_rng(3)), 0.0707, GEOM)
+    world = random_world(np.random.default_rng(3))
+    true = cast(*world, 0.0707, GEOM)
     pool = NormalPool([np.random.default_rng(s) for s in range(true.shape[0])], size=4096)
     pool.reserve(1)
     draws = pool.buffer.copy()
-    noisy = true.copy()
-    from sim_world.lidar import add_noise_inplace
-
-    add_noise_inplace(noisy, 0.2, GEOM, pool)
+    noisy = scan(*world, 0.0707, GEOM, 0.2, pool)
     noise = np.zeros_like(true)
     for w in range(true.shape[0]):
-        hits = true[w] < GEOM.range_max_m
+        hits = true[w] < GEOM.range_max_m  # one draw per return, robot then beam order
         noise[w][hits] = 0.2 * draws[w, : hits.sum()]
         assert pool.cursor[w] == hits.sum()
-    assert np.array_equal(np.isinf(noisy), np.isinf(finalize_returns(true, noise, GEOM)))
-    assert np.allclose(
-        noisy[np.isfinite(noisy)], finalize_returns(true, noise, GEOM)[np.isfinite(noisy)]
-    )
+    expected = finalize_returns(true, noise, GEOM).astype(np.float32).astype(np.float64)
+    assert np.array_equal(noisy, expected)  # bit for bit, +inf included
