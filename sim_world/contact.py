@@ -4,38 +4,15 @@ sets its speed to 0; the episode goes on. One pass: obstacles first, then follow
 
 from __future__ import annotations
 
-import numba
 import numpy as np
 
 from sim_world.dynamics import ALPHA, V, X, Y
 
 
-@numba.njit(cache=True)
-def _push_kernel(pos, diff, dist, reach, hit, backward, scale, flags):  # pragma: no cover - jit
-    """Move each ``pos[w, i]`` (W, F, 2) out of the discs it overlaps: by ``scale * normal *
-    (reach - dist)`` summed over the discs ``k`` with ``hit[w, i, k]``, the normal being
-    ``diff / dist`` or ``backward[w, i]`` where the centres coincide; ``flags[w, i]`` = any hit.
-    """
-    n_worlds, n_robots, n_discs = dist.shape
-    for w in range(n_worlds):
-        for i in range(n_robots):
-            push_x = push_y = 0.0
-            any_hit = False
-            for k in range(n_discs):
-                if not hit[w, i, k]:
-                    continue
-                any_hit = True
-                d = dist[w, i, k]
-                if d > 1e-12:
-                    nx, ny = diff[w, i, k, 0] / d, diff[w, i, k, 1] / d
-                else:
-                    nx, ny = backward[w, i, 0], backward[w, i, 1]
-                depth = reach[w, i, k] - d
-                push_x += scale * nx * depth
-                push_y += scale * ny * depth
-            pos[w, i, 0] += push_x
-            pos[w, i, 1] += push_y
-            flags[w, i] = any_hit
+def _unit_away(diff: np.ndarray, dist: np.ndarray, fallback: np.ndarray) -> np.ndarray:
+    """diff / dist, or ``fallback`` where the centres coincide."""
+    safe = np.where(dist > 1e-12, dist, 1.0)[..., None]
+    return np.where((dist > 1e-12)[..., None], diff / safe, fallback)
 
 
 def resolve_contacts(
@@ -47,28 +24,30 @@ def resolve_contacts(
     """In place on ``state`` (W, F, 5); returns the contact flags (W, F) bool with an obstacle
     and with another follower (the metrics count both; a follower in either is in contact).
 
-    ``obs_centre_m`` (W, O, 2), ``obs_radius_m`` (W, O) (0 = absent). Distances come from
-    ``np.hypot`` (the same values as ``obstacle_clearance``); the pushes from one jitted pass.
+    ``obs_centre_m`` (W, O, 2), ``obs_radius_m`` (W, O) (0 = absent).
     """
-    W, F = state.shape[:2]
-    pos = np.ascontiguousarray(state[..., [X, Y]])  # (W, F, 2) copy
+    pos = state[..., [X, Y]]  # (W, F, 2) copy
     backward = -np.stack(
         [np.cos(state[..., ALPHA]), np.sin(state[..., ALPHA])], axis=-1
     )  # (W, F, 2)
     # followers vs obstacles
     diff = pos[:, :, None, :] - obs_centre_m[:, None, :, :]  # (W, F, O, 2)
     dist = np.hypot(diff[..., 0], diff[..., 1])  # (W, F, O)
-    reach = np.broadcast_to(obs_radius_m[:, None, :] + body_radius_m, dist.shape)  # (W, F, O)
-    hit = (obs_radius_m[:, None, :] > 0.0) & (dist < reach)
-    obstacle = np.empty((W, F), dtype=bool)
-    _push_kernel(pos, diff, dist, np.ascontiguousarray(reach), hit, backward, 1.0, obstacle)
-    # follower pairs, from the pushed positions
+    reach = obs_radius_m[:, None, :] + body_radius_m
+    hit_obs = (obs_radius_m[:, None, :] > 0.0) & (dist < reach)
+    normal = _unit_away(diff, dist, backward[:, :, None, :])
+    pos += np.sum(np.where(hit_obs[..., None], normal * (reach - dist)[..., None], 0.0), axis=2)
+    # follower pairs
     diff = pos[:, :, None, :] - pos[:, None, :, :]  # (W, F, F, 2)
-    dist = np.hypot(diff[..., 0], diff[..., 1])  # (W, F, F)
-    reach = np.full(dist.shape, 2.0 * body_radius_m)
-    hit = (dist < reach) & ~np.eye(F, dtype=bool)
-    pair = np.empty((W, F), dtype=bool)
-    _push_kernel(pos, diff, dist, reach, hit, backward, 0.5, pair)
+    dist = np.hypot(diff[..., 0], diff[..., 1])
+    n = state.shape[1]
+    hit_pair = (dist < 2.0 * body_radius_m) & ~np.eye(n, dtype=bool)
+    normal = _unit_away(diff, dist, backward[:, :, None, :])
+    pos += np.sum(
+        np.where(hit_pair[..., None], 0.5 * normal * (2.0 * body_radius_m - dist)[..., None], 0.0),
+        axis=2,
+    )
+    obstacle, pair = hit_obs.any(axis=2), hit_pair.any(axis=2)
     state[..., X], state[..., Y] = pos[..., 0], pos[..., 1]
     state[..., V] = np.where(obstacle | pair, 0.0, state[..., V])
     return obstacle, pair

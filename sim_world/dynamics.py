@@ -6,9 +6,6 @@ Input layout: ``[a_mps2, beta_radps2]``.
 
 from __future__ import annotations
 
-import math
-
-import numba
 import numpy as np
 
 X, Y, V, ALPHA, OMEGA = range(5)
@@ -75,73 +72,4 @@ def process_noise(state: np.ndarray, std: np.ndarray, normal: np.ndarray) -> np.
     out = w.copy()
     out[..., X] = c * w[..., X] - s * w[..., Y]
     out[..., Y] = s * w[..., X] + c * w[..., Y]
-    return out
-
-
-@numba.njit(cache=True)
-def _advance_kernel(
-    state, accel, normal, std, dt, a_max, beta_max, v_max, omega_max, out
-):  # pragma: no cover - jit
-    """``follower_step`` element by element, with numpy's operation order (bit for bit)."""
-    two_pi = 2.0 * math.pi
-    n_worlds, n_robots = state.shape[:2]
-    for w in range(n_worlds):
-        for i in range(n_robots):
-            x, y, v, alpha, omega = (
-                state[w, i, 0],
-                state[w, i, 1],
-                state[w, i, 2],
-                state[w, i, 3],
-                state[w, i, 4],
-            )
-            a = min(max(accel[w, i, 0], -a_max), a_max)
-            beta = min(max(accel[w, i, 1], -beta_max), beta_max)
-            half_turn = 0.5 * omega * dt
-            arg = math.pi * (half_turn / math.pi)  # np.sinc's argument
-            if arg == 0.0:
-                arg = 2.220446049250313e-16  # np.sinc's eps
-            chord = v * dt * (math.sin(arg) / arg)
-            mid = alpha + half_turn
-            wx, wy = normal[w, i, 0] * std[0], normal[w, i, 1] * std[1]
-            c, s = math.cos(alpha), math.sin(alpha)
-            nx = x + chord * math.cos(mid) + (c * wx - s * wy)
-            ny = y + chord * math.sin(mid) + (s * wx + c * wy)
-            nv = v + dt * a + normal[w, i, 2] * std[2]
-            na = alpha + dt * omega + normal[w, i, 3] * std[3]
-            no = omega + dt * beta + normal[w, i, 4] * std[4]
-            r = (math.pi - na) % two_pi  # Python's float %, like np.mod: sign of the divisor
-            out[w, i, 0], out[w, i, 1] = nx, ny
-            out[w, i, 2] = min(max(nv, 0.0), v_max)
-            out[w, i, 3] = math.pi - r
-            out[w, i, 4] = min(max(no, -omega_max), omega_max)
-
-
-def follower_step(
-    state: np.ndarray,
-    accel: np.ndarray,
-    noise_std: np.ndarray,
-    normal: np.ndarray,
-    dt_s: float,
-    a_max: float,
-    beta_max: float,
-    v_max: float,
-    omega_max: float,
-) -> np.ndarray:
-    """One world step of the followers in one pass: ``clip_inputs`` -> ``unicycle_step`` ->
-    ``+ process_noise`` -> ``apply_limits``, exactly as those functions compose (they are its
-    specification and the test's reference). ``state`` (W, F, 5), ``accel`` (W, F, 2),
-    ``noise_std`` (5,), ``normal`` (W, F, 5) standard normal draws. Returns the new state."""
-    out = np.empty_like(state)
-    _advance_kernel(
-        np.ascontiguousarray(state, dtype=np.float64),
-        np.ascontiguousarray(accel, dtype=np.float64),
-        np.ascontiguousarray(normal, dtype=np.float64),
-        np.ascontiguousarray(noise_std, dtype=np.float64),
-        float(dt_s),
-        float(a_max),
-        float(beta_max),
-        float(v_max),
-        float(omega_max),
-        out,
-    )
     return out

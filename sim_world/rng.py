@@ -26,7 +26,7 @@ class BlockNormal:
     """Standard normal draws of shape ``(n_worlds, *shape)`` per step, one stream per world."""
 
     def __init__(
-        self, generators: list[np.random.Generator], shape: tuple[int, ...], block: int = 16
+        self, generators: list[np.random.Generator], shape: tuple[int, ...], block: int = 64
     ) -> None:
         self._gens = generators
         self._shape = shape

@@ -6,11 +6,11 @@ own frame (antenna array on the robot); the navigator broadcasts world-frame bea
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
-import numba
 import numpy as np
+
+from sim_world.dynamics import wrap_angle
 
 
 @dataclass
@@ -43,78 +43,29 @@ def relative_geometry(agent_pos_m: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return np.hypot(diff[..., 0], diff[..., 1]), np.arctan2(diff[..., 1], diff[..., 0])
 
 
-@numba.njit(cache=True)
-def _agents_kernel(
-    dist,
-    world_bearing,
-    heading,
-    zone,
-    range_std,
-    bearing_std,
-    noise,
-    out_range,
-    out_bearing,
-    out_in_range,
-    out_broadcast,
-    out_valid,
-):  # pragma: no cover - jit
-    """``measure_agents`` element by element, with numpy's operation order (bit for bit)."""
-    n_worlds, n_followers = heading.shape
-    n_agents = n_followers + 1
-    two_pi = 2.0 * math.pi
-    for w in range(n_worlds):
-        for f in range(n_followers):
-            for b in range(n_agents):
-                d = dist[w, f + 1, b]
-                if b == f + 1:  # its own entry
-                    out_range[w, f, b] = out_bearing[w, f, b] = math.nan
-                    out_in_range[w, f, b] = False
-                    continue
-                out_in_range[w, f, b] = d <= zone
-                out_range[w, f, b] = d + range_std * noise[w, f, b]
-                a = (
-                    world_bearing[w, f + 1, b]
-                    - heading[w, f]
-                    + bearing_std * noise[w, f, n_agents + b]
-                )
-                out_bearing[w, f, b] = math.pi - (math.pi - a) % two_pi
-            a = world_bearing[w, 0, f + 1] + bearing_std * noise[w, f, 2 * n_agents]
-            out_broadcast[w, f] = math.pi - (math.pi - a) % two_pi
-            out_valid[w, f] = dist[w, 0, f + 1] <= zone
-
-
 def measure_agents(
     agent_pos_m: np.ndarray,
     follower_heading_rad: np.ndarray,
     connection_zone_m: float,
-    range_noise_std_m: float,
-    bearing_noise_std_rad: float,
-    normal: np.ndarray,
+    range_noise: np.ndarray,
+    bearing_noise: np.ndarray,
+    broadcast_noise: np.ndarray,
 ) -> dict[str, np.ndarray]:
     """Range/bearing of every agent seen from each follower, and the navigator's broadcast.
 
     ``agent_pos_m`` (W, N, 2) with the navigator first; ``follower_heading_rad`` (W, F);
-    ``normal`` (W, F, 2N + 1) standard normal draws: N for the ranges, N for the bearings,
-    one for the broadcast. Distances and bearings come from ``np.hypot`` / ``np.arctan2``
-    (``relative_geometry``); the rest from one jitted pass.
+    noise arrays already scaled: (W, F, N), (W, F, N), (W, F).
     """
     dist, world_bearing = relative_geometry(agent_pos_m)
-    W, F = follower_heading_rad.shape
-    out = {
-        "range_m": np.empty((W, F, F + 1)),
-        "bearing_rad": np.empty((W, F, F + 1)),
-        "in_range": np.empty((W, F, F + 1), dtype=bool),
-        "broadcast_bearing_rad": np.empty((W, F)),
-        "broadcast_valid": np.empty((W, F), dtype=bool),
+    n_agents = agent_pos_m.shape[1]
+    own = np.eye(n_agents, dtype=bool)[1:]  # (F, N)
+    in_range = (dist[:, 1:, :] <= connection_zone_m) & ~own
+    rng = np.where(own, np.nan, dist[:, 1:, :] + range_noise)
+    bearing = wrap_angle(world_bearing[:, 1:, :] - follower_heading_rad[..., None] + bearing_noise)
+    return {
+        "range_m": rng,
+        "bearing_rad": np.where(own, np.nan, bearing),
+        "in_range": in_range,
+        "broadcast_bearing_rad": wrap_angle(world_bearing[:, 0, 1:] + broadcast_noise),
+        "broadcast_valid": dist[:, 0, 1:] <= connection_zone_m,
     }
-    _agents_kernel(
-        dist,
-        world_bearing,
-        np.ascontiguousarray(follower_heading_rad),
-        float(connection_zone_m),
-        float(range_noise_std_m),
-        float(bearing_noise_std_rad),
-        np.ascontiguousarray(normal),
-        *out.values(),
-    )
-    return out

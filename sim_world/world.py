@@ -13,12 +13,13 @@ import numpy as np
 
 from sim_world import lidar, scenario
 from sim_world.beams import BeamGeometry
-from sim_world.contact import obstacle_clearance, resolve_contacts
-from sim_world.dynamics import ALPHA, X, Y, follower_step
+from sim_world.contact import obstacle_clearance
+from sim_world.dynamics import ALPHA, X, Y
+from sim_world.kernels import follower_step, measure_agents, resolve_contacts
 from sim_world.navigator import Navigators
 from sim_world.params import WorldParams
 from sim_world.rng import BlockNormal, NormalPool, world_generators
-from sim_world.sensing import Measurements, measure_agents
+from sim_world.sensing import Measurements
 
 
 class World:
@@ -167,7 +168,8 @@ class World:
         """Everything the followers sense at the current step."""
         p = self.params
         agents = measure_agents(
-            self.agent_positions(),
+            self.nav_state[:, :2],
+            self.state[..., :2],
             self.state[..., ALPHA],
             p.connection_zone_m,
             p.range_noise_std_m,

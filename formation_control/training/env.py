@@ -73,6 +73,7 @@ class FormationVecEnv:
         self._jitter_rng = np.random.default_rng([seed, 7])
         self.profile = ("", "")  # the episode's (noise, density), when randomised
         self.world: World | None = None
+        self._worlds: dict[WorldParams, World] = {}  # one per profile, reset in place
         self.observer: Observer | None = None
 
     def reset(self) -> np.ndarray:
@@ -91,8 +92,12 @@ class FormationVecEnv:
                 str(profile_rng.choice(list(DENSITIES))),
             )
             params = with_profile(params, *self.profile)
-        self.world = World(params, seeds)
-        w = self.world
+        w = self._worlds.get(params)
+        if w is None:
+            w = self._worlds[params] = World(params, seeds)
+        else:
+            w.reset_at(range(self.n_worlds), seeds)
+        self.world = w
         if not self.validation:
             shape = (self.n_worlds, self.n_followers)
             r = self.env.start_jitter_m * np.sqrt(self._jitter_rng.random(shape))

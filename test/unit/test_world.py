@@ -1,4 +1,5 @@
 import numpy as np
+import pytest
 
 from formation_control.controllers.tracking import TrackingController
 from formation_control.rollout import run_episodes
@@ -32,7 +33,41 @@ def test_a_world_is_the_same_alone_or_in_a_batch():
     alone = rollout_arrays([5])
     batched = rollout_arrays([5, 1, 2, 3])
     for k in alone:
-        assert np.allclose(alone[k], batched[k], atol=1e-12), k
+        assert np.array_equal(alone[k], batched[k], equal_nan=True), k
+
+
+def run_world(world: World, accel: np.ndarray) -> list[tuple]:
+    """Step ``world`` with ``accel`` (T, W, F, 2); every step's state, navigator, goals,
+    obstacles and measurements."""
+    out = []
+    for a in accel:
+        world.step(a)
+        m = world.measure()
+        out.append(
+            (world.state.copy(), world.nav_state, world.goal_m, world.obs_centre_m.copy())
+            + (m.scan_m, m.range_m, m.bearing_rad, m.broadcast_bearing_rad)
+        )
+    return out
+
+
+def test_reset_at_restarts_only_those_worlds_as_new_worlds_of_their_seeds():
+    rng = np.random.default_rng(0)
+    F = P.n_followers
+    before = rng.uniform(-0.3, 0.3, size=(37, 3, F, 2))  # 37: mid-way through a noise block
+    after = rng.uniform(-0.3, 0.3, size=(150, 3, F, 2))
+    world, untouched = World(P, [1, 2, 3]), World(P, [1, 2, 3])
+    run_world(world, before), run_world(untouched, before)
+    world.reset_at([1], seeds=[9])
+    assert world.seeds == [1, 9, 3]
+    assert np.array_equal(world.state[1], World(P, [9]).state[0])
+    fresh = run_world(World(P, [9]), after[:, 1:2])
+    others = run_world(untouched, after)
+    for k, (got, new, old) in enumerate(zip(run_world(world, after), fresh, others)):
+        for a, b, c in zip(got, new, old):
+            assert np.array_equal(a[1], b[0], equal_nan=True), k  # the reset world: a new one
+            assert np.array_equal(a[[0, 2]], c[[0, 2]], equal_nan=True), k  # the others run on
+    with pytest.raises(ValueError, match="2 worlds to reset but 1 seeds"):
+        world.reset_at([0, 2], seeds=[4])
 
 
 def test_measurements_shapes_and_relative_position():

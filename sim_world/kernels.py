@@ -1,0 +1,252 @@
+"""Jitted fast paths of the world step (numba), one pass each where numpy needs many.
+
+Each follows its numpy specification operation for operation, so results are bit-identical:
+``follower_step`` = ``dynamics.clip_inputs`` -> ``unicycle_step`` -> ``+ process_noise`` ->
+``apply_limits``; ``resolve_contacts`` = ``contact.resolve_contacts``; ``measure_agents`` =
+``sensing.measure_agents`` with the noise scaled inside. Distances and bearings still come
+from ``np.hypot`` / ``np.arctan2``, whose results differ from libm's in the last bit on some
+machines. The tests compare each with its specification. Kept apart from those modules so
+the controllers, which import them, never load numba.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+
+from sim_world.dynamics import V, X, Y
+
+
+@numba.njit(cache=True)
+def _advance_kernel(
+    state, accel, normal, std, dt, a_max, beta_max, v_max, omega_max, out
+):  # pragma: no cover - jit
+    """``follower_step`` element by element, in numpy's operation order (bit for bit)."""
+    two_pi = 2.0 * math.pi
+    n_worlds, n_robots = state.shape[:2]
+    for w in range(n_worlds):
+        for i in range(n_robots):
+            x, y, v, alpha, omega = (
+                state[w, i, 0],
+                state[w, i, 1],
+                state[w, i, 2],
+                state[w, i, 3],
+                state[w, i, 4],
+            )
+            a = min(max(accel[w, i, 0], -a_max), a_max)
+            beta = min(max(accel[w, i, 1], -beta_max), beta_max)
+            half_turn = 0.5 * omega * dt
+            arg = math.pi * (half_turn / math.pi)  # np.sinc's argument
+            if arg == 0.0:
+                arg = 2.220446049250313e-16  # np.sinc's eps
+            chord = v * dt * (math.sin(arg) / arg)
+            mid = alpha + half_turn
+            wx, wy = normal[w, i, 0] * std[0], normal[w, i, 1] * std[1]
+            c, s = math.cos(alpha), math.sin(alpha)
+            nx = x + chord * math.cos(mid) + (c * wx - s * wy)
+            ny = y + chord * math.sin(mid) + (s * wx + c * wy)
+            nv = v + dt * a + normal[w, i, 2] * std[2]
+            na = alpha + dt * omega + normal[w, i, 3] * std[3]
+            no = omega + dt * beta + normal[w, i, 4] * std[4]
+            r = (math.pi - na) % two_pi  # Python's float %, like np.mod: sign of the divisor
+            out[w, i, 0], out[w, i, 1] = nx, ny
+            out[w, i, 2] = min(max(nv, 0.0), v_max)
+            out[w, i, 3] = math.pi - r
+            out[w, i, 4] = min(max(no, -omega_max), omega_max)
+
+
+def follower_step(
+    state: np.ndarray,
+    accel: np.ndarray,
+    noise_std: np.ndarray,
+    normal: np.ndarray,
+    dt_s: float,
+    a_max: float,
+    beta_max: float,
+    v_max: float,
+    omega_max: float,
+) -> np.ndarray:
+    """One world step of the followers in one pass: ``clip_inputs`` -> ``unicycle_step`` ->
+    ``+ process_noise`` -> ``apply_limits``, exactly as those functions compose (they are its
+    specification and the test's reference). ``state`` (W, F, 5), ``accel`` (W, F, 2),
+    ``noise_std`` (5,), ``normal`` (W, F, 5) standard normal draws. Returns the new state."""
+    out = np.empty_like(state)
+    _advance_kernel(
+        np.ascontiguousarray(state, dtype=np.float64),
+        np.ascontiguousarray(accel, dtype=np.float64),
+        np.ascontiguousarray(normal, dtype=np.float64),
+        np.ascontiguousarray(noise_std, dtype=np.float64),
+        float(dt_s),
+        float(a_max),
+        float(beta_max),
+        float(v_max),
+        float(omega_max),
+        out,
+    )
+    return out
+
+
+@numba.njit(cache=True)
+def _push_kernel(pos, discs, radius, body_r, pairs, state, flags):  # pragma: no cover - jit
+    """Move each ``pos[w, i]`` (W, F, 2) out of the discs ``k`` it overlaps by ``scale * normal *
+    (reach - dist)`` summed over them, the normal being the offset over its length, or backward
+    where the centres coincide. Obstacles (``discs`` (W, O, 2), ``radius`` (W, O)): reach =
+    radius + body_r, absent where the radius is 0. Pairs (``pairs``, ``discs`` = ``pos``): the
+    other followers, reach = 2 body_r, half the depth each. ``math.hypot`` is libm's, as
+    ``np.hypot``; it is skipped where one offset alone reaches, as hypot >= each offset."""
+    n_worlds, n_robots = flags.shape
+    n_discs = discs.shape[1]
+    scale = 0.5 if pairs else 1.0
+    for w in range(n_worlds):
+        for i in range(n_robots):
+            push_x = push_y = 0.0
+            any_hit = False
+            for k in range(n_discs):
+                if pairs:
+                    if k == i:
+                        continue
+                    reach = 2.0 * body_r
+                else:
+                    if not radius[w, k] > 0.0:
+                        continue
+                    reach = radius[w, k] + body_r
+                dx, dy = pos[w, i, 0] - discs[w, k, 0], pos[w, i, 1] - discs[w, k, 1]
+                if abs(dx) >= reach or abs(dy) >= reach:
+                    continue
+                d = math.hypot(dx, dy)
+                if not d < reach:
+                    continue
+                any_hit = True
+                if d > 1e-12:
+                    nx, ny = dx / d, dy / d
+                else:  # backward
+                    nx, ny = -math.cos(state[w, i, 3]), -math.sin(state[w, i, 3])
+                depth = reach - d
+                push_x += scale * nx * depth
+                push_y += scale * ny * depth
+            pos[w, i, 0] += push_x
+            pos[w, i, 1] += push_y
+            flags[w, i] = any_hit
+
+
+def resolve_contacts(
+    state: np.ndarray,
+    obs_centre_m: np.ndarray,
+    obs_radius_m: np.ndarray,
+    body_radius_m: float,
+) -> tuple[np.ndarray, np.ndarray]:
+    """``contact.resolve_contacts``: in place on ``state`` (W, F, 5); returns the contact flags
+    (W, F) with an obstacle and with another follower. ``obs_centre_m`` (W, O, 2),
+    ``obs_radius_m`` (W, O) (0 = absent)."""
+    W, F = state.shape[:2]
+    pos = np.ascontiguousarray(state[..., [X, Y]])  # (W, F, 2) copy
+    centres = np.ascontiguousarray(obs_centre_m, dtype=np.float64)
+    radius = np.ascontiguousarray(obs_radius_m, dtype=np.float64)
+    obstacle, pair = np.empty((W, F), dtype=bool), np.empty((W, F), dtype=bool)
+    _push_kernel(pos, centres, radius, body_radius_m, False, state, obstacle)
+    pushed = pos.copy()  # every pair from the positions after the obstacle pushes
+    _push_kernel(pos, pushed, radius, body_radius_m, True, state, pair)
+    state[..., X], state[..., Y] = pos[..., 0], pos[..., 1]
+    state[..., V] = np.where(obstacle | pair, 0.0, state[..., V])
+    return obstacle, pair
+
+
+@numba.njit(cache=True)
+def _bearing_offsets_kernel(nav, followers, dx, dy):  # pragma: no cover - jit
+    """Offsets to every agent from each follower, (W, F, N), and to each follower from the
+    navigator in column N (the broadcast): ``dx``/``dy`` (W, F, N + 1)."""
+    n_worlds, n_followers = followers.shape[:2]
+    for w in range(n_worlds):
+        for f in range(n_followers):
+            x, y = followers[w, f, 0], followers[w, f, 1]
+            dx[w, f, 0], dy[w, f, 0] = nav[w, 0] - x, nav[w, 1] - y
+            for j in range(n_followers):
+                dx[w, f, j + 1] = followers[w, j, 0] - x
+                dy[w, f, j + 1] = followers[w, j, 1] - y
+            dx[w, f, n_followers + 1] = x - nav[w, 0]
+            dy[w, f, n_followers + 1] = y - nav[w, 1]
+
+
+@numba.njit(cache=True)
+def _agents_kernel(
+    dx,
+    dy,
+    bearing,
+    heading,
+    zone,
+    range_std,
+    bearing_std,
+    noise,
+    out_range,
+    out_bearing,
+    out_in_range,
+    out_broadcast,
+    out_valid,
+):  # pragma: no cover - jit
+    """``sensing.measure_agents`` element by element, in numpy's operation order, from the
+    offsets and world bearings of ``_bearing_offsets_kernel``."""
+    n_worlds, n_followers = heading.shape
+    n_agents = n_followers + 1
+    two_pi = 2.0 * math.pi
+    for w in range(n_worlds):
+        for f in range(n_followers):
+            for b in range(n_agents):
+                if b == f + 1:  # its own entry
+                    out_range[w, f, b] = out_bearing[w, f, b] = math.nan
+                    out_in_range[w, f, b] = False
+                    continue
+                d = math.hypot(dx[w, f, b], dy[w, f, b])
+                out_in_range[w, f, b] = d <= zone
+                out_range[w, f, b] = d + range_std * noise[w, f, b]
+                a = bearing[w, f, b] - heading[w, f] + bearing_std * noise[w, f, n_agents + b]
+                out_bearing[w, f, b] = math.pi - (math.pi - a) % two_pi
+            a = bearing[w, f, n_agents] + bearing_std * noise[w, f, 2 * n_agents]
+            out_broadcast[w, f] = math.pi - (math.pi - a) % two_pi
+            out_valid[w, f] = math.hypot(dx[w, f, n_agents], dy[w, f, n_agents]) <= zone
+
+
+def measure_agents(
+    nav_m: np.ndarray,
+    followers_m: np.ndarray,
+    follower_heading_rad: np.ndarray,
+    connection_zone_m: float,
+    range_noise_std_m: float,
+    bearing_noise_std_rad: float,
+    normal: np.ndarray,
+) -> dict[str, np.ndarray]:
+    """``sensing.measure_agents`` with the noise scaled here: range/bearing of every agent seen
+    from each follower, and the navigator's broadcast.
+
+    ``nav_m`` (W, 2), ``followers_m`` (W, F, 2), ``follower_heading_rad`` (W, F); ``normal``
+    (W, F, 2N + 1) standard normal draws: N for the ranges, N for the bearings, one for the
+    broadcast. Bearings from ``np.arctan2`` (SIMD, unlike libm's), the rest jitted.
+    """
+    W, F = follower_heading_rad.shape
+    dx, dy = np.empty((W, F, F + 2)), np.empty((W, F, F + 2))  # (W, F, N + 1)
+    _bearing_offsets_kernel(
+        np.ascontiguousarray(nav_m, dtype=np.float64),
+        np.ascontiguousarray(followers_m, dtype=np.float64),
+        dx,
+        dy,
+    )
+    out = {
+        "range_m": np.empty((W, F, F + 1)),
+        "bearing_rad": np.empty((W, F, F + 1)),
+        "in_range": np.empty((W, F, F + 1), dtype=bool),
+        "broadcast_bearing_rad": np.empty((W, F)),
+        "broadcast_valid": np.empty((W, F), dtype=bool),
+    }
+    _agents_kernel(
+        dx,
+        dy,
+        np.arctan2(dy, dx),
+        np.ascontiguousarray(follower_heading_rad, dtype=np.float64),
+        float(connection_zone_m),
+        float(range_noise_std_m),
+        float(bearing_noise_std_rad),
+        np.ascontiguousarray(normal, dtype=np.float64),
+        *out.values(),
+    )
+    return out
