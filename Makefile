@@ -9,7 +9,7 @@ ROS2_CLI ?= $(firstword $(wildcard ../shared/ros2-cli /work/shared/ros2-cli))
 ROS2_STAMP := $(VENV)/.ros2-cli
 DEMO_OUT ?= runs/demo
 
-.PHONY: venv demo test lint test-unit test-integration bench models seeds clean
+.PHONY: venv demo test lint test-unit test-integration bench bench-check models seeds clean
 
 venv: $(STAMP)
 
@@ -44,6 +44,10 @@ bench: venv
 	$(BIN)/python bench/bench_avoidance.py
 	$(BIN)/python bench/bench_train.py
 	$(BIN)/python bench/bench_nodes.py
+
+# Fails when the world is slower than the floors in bench/floors.json (a timing: not in `make test`)
+bench-check: venv
+	$(BIN)/python bench/bench_check.py
 
 COSTS := stream apf-risk apf-stop exponential
 

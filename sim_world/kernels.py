@@ -169,7 +169,7 @@ def _bearing_offsets_kernel(nav, followers, dx, dy):  # pragma: no cover - jit
             dy[w, f, n_followers + 1] = y - nav[w, 1]
 
 
-@numba.njit(cache=True)
+@numba.njit(parallel=True, cache=True)
 def _agents_kernel(
     dx,
     dy,
@@ -190,7 +190,7 @@ def _agents_kernel(
     n_worlds, n_followers = heading.shape
     n_agents = n_followers + 1
     two_pi = 2.0 * math.pi
-    for w in range(n_worlds):
+    for w in numba.prange(n_worlds):
         for f in range(n_followers):
             for b in range(n_agents):
                 if b == f + 1:  # its own entry
