@@ -16,7 +16,7 @@ venv: $(STAMP)
 $(STAMP): setup.py
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/pip install --upgrade pip
-	$(BIN)/pip install -e '.[ros,train,test]'
+	$(BIN)/pip install -e '.[ros,train,test,sweep]'
 	touch $(STAMP)
 
 demo: venv

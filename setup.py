@@ -49,6 +49,8 @@ setup(
             "ros-jazzy-diagnostic-msgs",
             "rosbags",
         ],
+        # formation-control sweep: training runs as Ray tasks
+        "sweep": ["ray==2.61.0"],
         # bench/bench_world.py's comparison with VMAS (not a dependency of the package)
         "vmas": ["vmas==1.5.2"],
         # training only; deployment (the nodes, evaluate) runs the actor through onnxruntime

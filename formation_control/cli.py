@@ -201,6 +201,28 @@ def cmd_train(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_sweep(args: argparse.Namespace) -> int:
+    from formation_control.sweep import check_runs, grid_runs, run_sweep, summary_table
+
+    try:
+        import ray  # noqa: F401
+    except ImportError as exc:
+        raise ValueError("sweep needs Ray: pip install -e '.[sweep]'") from exc
+    costs = [c.strip() for c in args.costs.split(",") if c.strip()]
+    for c in costs:
+        if c not in COSTS:
+            raise ValueError(f"cost must be one of {', '.join(COSTS)}, got '{c}'")
+    seeds = [int(s) for s in args.seeds.split(",") if s.strip()]
+    out = Path(args.out)
+    runs = grid_runs(costs, seeds, args.option)
+    check_runs(runs, out)
+    protocol = {"episodes": args.eval_episodes, "steps": args.eval_steps, "seed0": args.eval_seed0}
+    summary = run_sweep(runs, out, args.address, args.cpus, protocol)
+    print(summary_table(summary))
+    print(f"wrote {out}/summary.json, {out}/summary.md")
+    return 1 if summary["failed"] else 0
+
+
 def ranged(kind: type, s: ParamSpec, name: str) -> Callable[[str], object]:
     """An argparse type: ``kind`` within the spec's range, else a one-line error."""
 
@@ -523,6 +545,32 @@ def build_parser() -> argparse.ArgumentParser:
         required={"cost"},
     )
     tr.set_defaults(func=cmd_train)
+    sw = sub.add_parser(
+        "sweep",
+        help="a grid of train runs (costs x seeds x options) as Ray tasks, then a summary",
+        description="Each run is `formation-control train` in <out>/<run>; finished runs "
+        "(with sweep.json) are skipped when the sweep runs again. Needs the 'sweep' extra.",
+    )
+    sw.add_argument("--costs", required=True, help=f"comma-separated, of {', '.join(COSTS)}")
+    sw.add_argument("--seeds", default="0", help="comma-separated training seeds (default 0)")
+    sw.add_argument(
+        "--option",
+        action="append",
+        default=[],
+        metavar="NAME=V1[,V2...]",
+        help="a train option and its values to sweep (repeatable; one value = fixed for all)",
+    )
+    sw.add_argument("--out", required=True, help="sweep directory: one run directory per run")
+    sw.add_argument(
+        "--address", help="a Ray cluster's address (default: start Ray on this machine)"
+    )
+    sw.add_argument("--cpus", type=int, help="CPUs for a local Ray (default: all); one per run")
+    sw.add_argument("--eval-episodes", type=int, default=10, help="held-out worlds per run")
+    sw.add_argument("--eval-steps", type=int, default=500, help="steps per evaluation episode")
+    sw.add_argument(
+        "--eval-seed0", type=int, default=1000, help="first held-out world seed (default 1000)"
+    )
+    sw.set_defaults(func=cmd_sweep)
     br = sub.add_parser(
         "bag-report", help="the paper's metrics of a recorded trial (needs no ROS install)"
     )

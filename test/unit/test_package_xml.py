@@ -11,6 +11,8 @@ ROOT = Path(__file__).resolve().parents[2]
 OWN = {"formation_control", "sim_world"}
 # training only (pip install '.[train]'), never imported by a node or the launch file
 TRAIN_ONLY = {"torch", "onnx", "onnxscript", "gymnasium", "pettingzoo"}
+# formation-control sweep only (pip install '.[sweep]'), imported where it runs, by no node
+SWEEP_ONLY = {"ray"}
 # Python import name -> rosdep key (rosdistro's rosdep/python.yaml; -pip: no Debian package)
 PYTHON_KEYS = {
     "numpy": "python3-numpy",
@@ -76,6 +78,8 @@ def test_exec_depends_are_what_the_package_imports_and_installs():
     code += list((ROOT / "sim_world").rglob("*.py")) + list((ROOT / "launch").glob("*.py"))
     modules = imported(code)
     assert not modules & TRAIN_ONLY, "a deployment module imports a training-only package"
+    assert modules & SWEEP_ONLY <= imported([ROOT / "formation_control" / "sweep.py"])
+    modules -= SWEEP_ONLY
     req = setup_requirements()
     installed = {dist_module(r) for r in req["install"]}
     installed |= {dist_module(r) for r in req["ros"] if not r.startswith("ros-jazzy-")}

@@ -1,0 +1,70 @@
+"""formation-control sweep: two tiny training runs through Ray on this machine, both outputs
+and the summary; run again, the finished runs are skipped."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+pytest.importorskip("ray")
+
+CLI = Path(sys.executable).with_name("formation-control")
+TINY = [
+    "--option", "steps=60",
+    "--option", "learning-starts=20",
+    "--option", "actor-starts=20",
+    "--option", "batch-size=32",
+    "--option", "buffer-size=2000",
+    "--option", "worlds=2",
+    "--option", "episode-steps=30",
+    "--option", "val-worlds=2",
+    "--option", "val-steps=20",
+    "--option", "val-every-episodes=1",
+]  # fmt: skip
+
+
+def sweep(out: Path) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        [str(CLI), "sweep", "--costs", "stream", "--seeds", "0,1", *TINY, "--out", str(out),
+         "--cpus", "2", "--eval-episodes", "2", "--eval-steps", "30"],
+        capture_output=True, text=True, timeout=600,
+    )  # fmt: skip
+
+
+def test_a_two_run_sweep_trains_both_evaluates_them_and_resumes(tmp_path):
+    done = sweep(tmp_path)
+    assert done.returncode == 0, done.stdout + done.stderr
+    names = sorted(p.name for p in tmp_path.iterdir() if p.is_dir())
+    assert len(names) == 2 and names[0].startswith("stream-seed0") and "seed1" in names[1]
+    for name in names:
+        for f in ("log.csv", "actor.onnx", "policy.json", "config.json", "sweep.json"):
+            assert (tmp_path / name / f).is_file(), (name, f)
+        run = json.loads((tmp_path / name / "sweep.json").read_text())
+        assert run["returncode"] == 0 and "--steps 60" in run["command"]
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert [r["run"] for r in summary["runs"]] == names and not summary["failed"]
+    for r in summary["runs"]:
+        assert r["tracking_error_m"] > 0.0 and 0.0 <= r["collision_rate_pct"] <= 100.0
+    assert "| stream-seed0" in (tmp_path / "summary.md").read_text()
+    actors = {n: (tmp_path / n / "actor.onnx").read_bytes() for n in names}
+    assert actors[names[0]] != actors[names[1]]  # two seeds, two policies
+
+    (tmp_path / names[1] / "sweep.json").unlink()  # as if interrupted during the second run
+    again = sweep(tmp_path)
+    assert again.returncode == 0, again.stdout + again.stderr
+    assert json.loads((tmp_path / "summary.json").read_text())["skipped_finished"] == 1
+    assert (tmp_path / names[0] / "actor.onnx").read_bytes() == actors[names[0]]  # untouched
+    assert (tmp_path / names[1] / "sweep.json").is_file()
+
+
+def test_a_bad_option_is_refused_before_anything_runs(tmp_path):
+    done = subprocess.run(
+        [str(CLI), "sweep", "--costs", "stream", "--option", "steps=-5", "--out", str(tmp_path)],
+        capture_output=True, text=True, timeout=120,
+    )  # fmt: skip
+    assert done.returncode == 2 and "refused" in done.stderr, done.stderr
+    assert not any(tmp_path.iterdir())
