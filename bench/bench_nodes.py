@@ -1,5 +1,7 @@
 """ROS node figures: controller compute per step, scan -> cmd latency through DDS between
-processes, lockstep steps/s of the whole trial for 4 and 8 followers, RSS per node process.
+processes, lockstep steps/s of the whole trial for 4 and 8 followers, RSS per node process;
+then real-time trials of 4, 8 and 16 followers (one process each): the simulator's achieved
+rate, the share of commands later than one period, CPU % and RSS per node and in all.
 
 Targets (issue 5): compute p99 <= 1 ms, scan -> cmd p99 <= 5 ms, controller node RSS <= 150 MB.
 Run alone: the figures are for this machine with nothing else running.
@@ -128,6 +130,71 @@ def lockstep_rate(followers: int, steps: int, controller: str) -> tuple[float, d
     return (last - first) / (stamps[last] - stamps[first]), peak
 
 
+def sample_nodes(stop: threading.Event, seen: dict[int, dict]) -> None:
+    """Every 0.5 s until ``stop``: each formation_control node process's name, CPU seconds
+    (user + system), peak RSS [MB] and when it was first and last seen (monotonic s)."""
+    tick = os.sysconf("SC_CLK_TCK")
+    while not stop.is_set():
+        now = time.monotonic()
+        for pid in filter(str.isdigit, os.listdir("/proc")):
+            try:
+                cmd = Path(f"/proc/{pid}/cmdline").read_bytes().split(b"\0")
+                stat = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+                status = Path(f"/proc/{pid}/status").read_text()
+            except OSError:
+                continue
+            if b"formation_control.nodes.entry" not in cmd:
+                continue
+            name = cmd[cmd.index(b"formation_control.nodes.entry") + 1].decode()
+            rss = int(re.search(r"VmRSS:\s+(\d+) kB", status).group(1)) / 1024
+            entry = seen.setdefault(int(pid), {"name": name, "first_s": now, "rss_mb": 0.0})
+            entry["cpu_s"] = (int(stat[11]) + int(stat[12])) / tick  # utime + stime
+            entry["last_s"] = now
+            entry["rss_mb"] = max(entry["rss_mb"], rss)
+        stop.wait(0.5)
+
+
+def realtime_scale(followers: int, steps: int, controller: str) -> dict[str, float]:
+    """A real-time trial (10 Hz wall clock) of ``followers``: the simulator's achieved rate, the
+    share of (follower, step) with no command from that step (later than one period, or none),
+    and per node process its CPU % of one core and peak RSS."""
+    from formation_control.bag_report import command_gaps, read_trial
+
+    seen: dict[int, dict] = {}
+    stop = threading.Event()
+    sampler = threading.Thread(target=sample_nodes, args=(stop, seen), daemon=True)
+    sampler.start()
+    with tempfile.TemporaryDirectory() as tmp:
+        try:
+            bag, _ = run_trial(
+                followers, steps, 0, Path(tmp), controller, timeout_s=600, mode="realtime"
+            )
+        finally:
+            stop.set()
+            sampler.join()
+        text = (Path(tmp) / "logs" / "sim_world.log").read_text()
+        trial = read_trial(bag)
+    start = float(re.search(r"\[(\d+\.\d+)\] \[sim_world\]: all nodes matched", text)[1])
+    end, done = re.search(r"\[(\d+\.\d+)\] \[sim_world\]: done: (\d+) steps", text).groups()
+    late = sum(b - a + 1 for runs in command_gaps(trial).values() for a, b in runs)
+    cpu = {}
+    for entry in seen.values():
+        span = entry["last_s"] - entry["first_s"]
+        if span > 0:
+            cpu.setdefault(entry["name"], []).append(
+                (100.0 * entry["cpu_s"] / span, entry["rss_mb"])
+            )
+    out = {
+        "sim_steps_per_s": int(done) / (float(end) - start),
+        "late_commands_pct": 100.0 * late / (followers * len(trial["clock"])),
+        "total_cpu_pct": sum(c for rows in cpu.values() for c, _ in rows),
+    }
+    for name, rows in cpu.items():
+        out[f"{name}_cpu_pct"] = max(c for c, _ in rows)
+        out[f"{name}_rss_mb"] = max(r for _, r in rows)
+    return out
+
+
 def pct(x: np.ndarray) -> str:
     return (
         f"p50 {1e3 * np.percentile(x, 50):7.3f} ms   "
@@ -143,11 +210,48 @@ def main() -> None:
     parser.add_argument(
         "--steps", type=int, default=500, help="lockstep trial steps (default 500)"
     )
+    parser.add_argument(
+        "--realtime",
+        type=int,
+        nargs="*",
+        default=[4, 8, 16],
+        help="follower counts of the real-time trials (default 4 8 16)",
+    )
+    parser.add_argument(
+        "--realtime-steps", type=int, default=300, help="steps of each real-time trial (30 s)"
+    )
+    parser.add_argument(
+        "--only-realtime", action="store_true", help="run the real-time trials alone"
+    )
     parser.add_argument("--json", help="write the figures to this file")
     args = parser.parse_args()
     os.environ.setdefault("ROS_DOMAIN_ID", str(150 + os.getpid() % 50))
     os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
     print(f"{datetime.now():%Y-%m-%d %H:%M}, {os.cpu_count()} cores, controller {args.controller}")
+    figures = {} if args.only_realtime else node_figures(args)
+    for n in args.realtime:
+        rt = realtime_scale(n, args.realtime_steps, args.controller)
+        print(
+            f"real-time trial, {n:2d} followers    "
+            f"simulator {rt['sim_steps_per_s']:5.2f} steps/s, "
+            f"{rt['late_commands_pct']:5.2f} % of commands later than one period, "
+            f"CPU {rt['total_cpu_pct']:.0f} % of one core in all"
+        )
+        print(
+            "  per node process (max)          "
+            + ", ".join(
+                f"{k[:-8]} {rt[k]:.0f} % CPU, {rt[k[:-8] + '_rss_mb']:.0f} MB"
+                for k in sorted(rt)
+                if k.endswith("_cpu_pct") and k != "total_cpu_pct"
+            )
+        )
+        figures[f"realtime_{n}"] = rt
+    if args.json:
+        Path(args.json).write_text(json.dumps(figures, indent=2, sort_keys=True) + "\n")
+
+
+def node_figures(args: argparse.Namespace) -> dict:
+    """Controller compute, scan -> cmd latency and the lockstep trials."""
     compute = compute_times_s(args.controller, 2000, "python")
     print(
         f"controller compute per step      {pct(compute)}   "
@@ -183,8 +287,7 @@ def main() -> None:
         )
         figures[f"lockstep_steps_per_s_{n}"] = rate
         figures[f"rss_mb_{n}"] = rss
-    if args.json:
-        Path(args.json).write_text(json.dumps(figures, indent=2, sort_keys=True) + "\n")
+    return figures
 
 
 if __name__ == "__main__":
