@@ -455,7 +455,13 @@ def build_parser() -> argparse.ArgumentParser:
     demo = sub.add_parser(
         "demo", help="run the distributed ROS trial (one process per node), record a bag, report"
     )
-    demo.add_argument("--followers", type=int, default=4, help="number of followers (default 4)")
+    demo.add_argument(
+        "--followers",
+        type=ranged(int, param_specs(WorldParams)["n_followers"][1], "followers"),
+        default=4,
+        help="number of followers, one process each, slots evenly spaced on the "
+        "formation_radius_m circle (default 4; 1-32)",
+    )
     demo.add_argument("--steps", type=int, default=1000, help="lockstep steps (default 1000)")
     demo.add_argument("--seed", type=int, default=0, help="world seed (default 0)")
     demo.add_argument(
