@@ -131,8 +131,8 @@ def lockstep_rate(followers: int, steps: int, controller: str) -> tuple[float, d
 
 
 def sample_nodes(stop: threading.Event, seen: dict[int, dict]) -> None:
-    """Every 0.5 s until ``stop``: each formation_control node process's name, CPU seconds
-    (user + system), peak RSS [MB] and when it was first and last seen (monotonic s)."""
+    """Every 0.5 s until ``stop``: each formation_control node process's name, its samples
+    (monotonic s, CPU seconds user + system) and peak RSS [MB]."""
     tick = os.sysconf("SC_CLK_TCK")
     while not stop.is_set():
         now = time.monotonic()
@@ -147,17 +147,19 @@ def sample_nodes(stop: threading.Event, seen: dict[int, dict]) -> None:
                 continue
             name = cmd[cmd.index(b"formation_control.nodes.entry") + 1].decode()
             rss = int(re.search(r"VmRSS:\s+(\d+) kB", status).group(1)) / 1024
-            entry = seen.setdefault(int(pid), {"name": name, "first_s": now, "rss_mb": 0.0})
-            entry["cpu_s"] = (int(stat[11]) + int(stat[12])) / tick  # utime + stime
-            entry["last_s"] = now
+            entry = seen.setdefault(int(pid), {"name": name, "samples": [], "rss_mb": 0.0})
+            entry["samples"].append((now, (int(stat[11]) + int(stat[12])) / tick))
             entry["rss_mb"] = max(entry["rss_mb"], rss)
         stop.wait(0.5)
 
 
 def realtime_scale(followers: int, steps: int, controller: str) -> dict[str, float]:
-    """A real-time trial (10 Hz wall clock) of ``followers``: the simulator's achieved rate, the
-    share of (follower, step) with no command from that step (later than one period, or none),
-    and per node process its CPU % of one core and peak RSS."""
+    """A real-time trial (10 Hz wall clock) of ``followers``: the simulator's achieved rate; the
+    share of (follower, step) the simulator stepped with no command received in that period
+    (the command later than one period, or none: the simulator's count), and the share whose
+    step stamp no recorded command carries (the follower's clock, fed by /clock, can stamp two
+    commands alike); per node process its CPU % of one core over the second half of its life
+    (start-up left out) and peak RSS."""
     from formation_control.bag_report import command_gaps, read_trial
 
     seen: dict[int, dict] = {}
@@ -175,18 +177,22 @@ def realtime_scale(followers: int, steps: int, controller: str) -> dict[str, flo
         text = (Path(tmp) / "logs" / "sim_world.log").read_text()
         trial = read_trial(bag)
     start = float(re.search(r"\[(\d+\.\d+)\] \[sim_world\]: all nodes matched", text)[1])
-    end, done = re.search(r"\[(\d+\.\d+)\] \[sim_world\]: done: (\d+) steps", text).groups()
+    end, done, commandless = re.search(
+        r"\[(\d+\.\d+)\] \[sim_world\]: done: (\d+) steps.*, (\d+) robot-steps without", text
+    ).groups()
     late = sum(b - a + 1 for runs in command_gaps(trial).values() for a, b in runs)
     cpu = {}
     for entry in seen.values():
-        span = entry["last_s"] - entry["first_s"]
-        if span > 0:
+        samples = entry["samples"]
+        (t0, c0), (t1, c1) = samples[len(samples) // 2], samples[-1]  # the second half:
+        if t1 > t0:  # start-up (imports) left out
             cpu.setdefault(entry["name"], []).append(
-                (100.0 * entry["cpu_s"] / span, entry["rss_mb"])
+                (100.0 * (c1 - c0) / (t1 - t0), entry["rss_mb"])
             )
     out = {
         "sim_steps_per_s": int(done) / (float(end) - start),
-        "late_commands_pct": 100.0 * late / (followers * len(trial["clock"])),
+        "late_commands_pct": 100.0 * int(commandless) / (followers * int(done)),
+        "unstamped_steps_pct": 100.0 * late / (followers * len(trial["clock"])),
         "total_cpu_pct": sum(c for rows in cpu.values() for c, _ in rows),
     }
     for name, rows in cpu.items():
@@ -234,7 +240,8 @@ def main() -> None:
         print(
             f"real-time trial, {n:2d} followers    "
             f"simulator {rt['sim_steps_per_s']:5.2f} steps/s, "
-            f"{rt['late_commands_pct']:5.2f} % of commands later than one period, "
+            f"{rt['late_commands_pct']:5.2f} % of commands later than one period "
+            f"({rt['unstamped_steps_pct']:.2f} % of steps no command stamped), "
             f"CPU {rt['total_cpu_pct']:.0f} % of one core in all"
         )
         print(

@@ -63,6 +63,7 @@ class SimWorldNode(Node):
         self._accel = np.zeros((1, F, 2))
         self._got = np.zeros(F, dtype=bool)
         self._last_cmd_k = np.zeros(F, dtype=np.int64)  # step of each robot's last command
+        self.commandless = 0  # (robot, step) pairs stepped without a command of that period
         self._nav_next: np.ndarray | None = None
         self.pub_clock = self.create_publisher(Clock, "/clock", 10)
         # reliable: a recorder subscribing reliably loses no scan, while the controllers'
@@ -186,6 +187,7 @@ class SimWorldNode(Node):
         acceleration) until ``cmd_timeout_s`` after its last command, then brakes to rest."""
         wp = self.world_params
         self._last_cmd_k[self._got] = self.k
+        self.commandless += int(np.count_nonzero(~self._got))
         timed_out = (self.k - self._last_cmd_k) * wp.dt_s >= self.p.cmd_timeout_s
         brake = braking_inputs(self.world.state, wp.dt_s, wp.a_max_mps2, wp.beta_max_radps2)
         held = np.where(timed_out[None, :, None], brake, 0.0)
@@ -207,7 +209,8 @@ class SimWorldNode(Node):
         if self.p.steps and self.k >= self.p.steps:
             self.publish_counts(self.k * self.world_params.dt_s)
             self.get_logger().info(
-                f"done: {self.k} steps, {self.missed_deadlines} missed deadlines"
+                f"done: {self.k} steps, {self.missed_deadlines} missed deadlines, "
+                f"{self.commandless} robot-steps without a new command"
             )
             raise SystemExit(0)
         self.publish_step()
