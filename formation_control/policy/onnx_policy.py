@@ -93,6 +93,12 @@ def check_compatible(config: dict, a_max_mps2: float, beta_max_radps2: float) ->
             raise ModelError(f"model trained for {name} = {act[name]}, this robot has {ours}")
 
 
+def actor_metadata(head: str, residual_scale: float) -> dict[str, str]:
+    """What the exporter writes into actor.onnx's metadata and the loader compares with
+    policy.json's ``action``."""
+    return {"head": head, "residual_scale": repr(float(residual_scale))}
+
+
 class OnnxPolicy:
     """obs (N, D) float32 -> [a, beta] (N, 2), one ONNX Runtime session on one thread."""
 
@@ -112,6 +118,14 @@ class OnnxPolicy:
             )
         except Exception as exc:  # onnxruntime raises its own untyped errors for a corrupt file
             raise ModelError(f"cannot load {path}: {str(exc).splitlines()[0]}") from None
+        stamped = self.session.get_modelmeta().custom_metadata_map  # {} before the stamp
+        action = self.config["action"]
+        for key, said in actor_metadata(action["head"], action["residual_scale"]).items():
+            if key in stamped and stamped[key] != said:
+                raise ModelError(
+                    f"{path} was exported with {key} {stamped[key]}, "
+                    f"but {CONFIG_FILE} says action.{key} {said}"
+                )
         (inp,) = self.session.get_inputs()
         width = self.config["observation"]["width"]
         if inp.shape[-1] != width:

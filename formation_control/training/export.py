@@ -16,6 +16,7 @@ from formation_control.policy.onnx_policy import (
     MODEL_FILE,
     POLICY_FORMAT,
     OnnxPolicy,
+    actor_metadata,
 )
 from formation_control.training.networks import Actor, ScaledActor
 from sim_world.params import WorldParams
@@ -57,6 +58,16 @@ def policy_config(actor: Actor, world: WorldParams, training: dict, command: str
     }
 
 
+def stamp_actor(path: Path, actor: Actor) -> None:
+    """Write the actor's head and residual scale into the ONNX file's metadata, so that a
+    policy.json that does not describe this actor is refused at load (``onnx_policy``)."""
+    import onnx
+
+    model = onnx.load(str(path))
+    onnx.helper.set_model_props(model, actor_metadata(actor.head, actor.residual_scale))
+    onnx.save(model, str(path))
+
+
 def export_policy(
     actor: Actor,
     world: WorldParams,
@@ -81,6 +92,7 @@ def export_policy(
         external_data=False,
         verbose=False,
     )
+    stamp_actor(out_dir / MODEL_FILE, actor)
     config = policy_config(actor, world, training, command)
     (out_dir / CONFIG_FILE).write_text(json.dumps(config, indent=2) + "\n")
     obs = rng.normal(0.0, 2.0, size=(256, width)).astype(np.float32)

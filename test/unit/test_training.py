@@ -178,6 +178,20 @@ def test_mismatched_model_is_refused(tmp_path):
         OnnxPolicy(tmp_path / "missing", 1.0, 1.0)
 
 
+@pytest.mark.parametrize(("key", "value"), [("head", "softmax"), ("residual_scale", 0.5)])
+def test_a_policy_json_that_does_not_describe_its_actor_is_refused(tmp_path, key, value):
+    limits = WorldParams().a_max_mps2, WorldParams().beta_max_radps2
+    export_policy(
+        Actor(WIDTH, (8,), "tanh"), WorldParams(), tmp_path, {}, "test", np.random.default_rng(0)
+    )
+    OnnxPolicy(tmp_path, *limits)  # as exported: loads
+    config = json.loads((tmp_path / "policy.json").read_text())
+    config["action"][key] = value  # a softmax-head policy.json beside a tanh actor.onnx
+    (tmp_path / "policy.json").write_text(json.dumps(config))
+    with pytest.raises(ModelError, match=f"exported with {key} .*says action.{key}"):
+        OnnxPolicy(tmp_path, *limits)
+
+
 def test_residual_actor_starts_as_its_base_controller(tmp_path):
     """Before training, the residual policy is stream-controller exactly (through ONNX too)."""
     actor = Actor(RESIDUAL_WIDTH, (64, 128, 128), "tanh", residual_scale=0.5)
