@@ -61,11 +61,16 @@ class World:
         become theirs), while the others run on: afterwards world ``w`` draws exactly what a
         new ``World`` of seed ``seeds[w]`` would."""
         worlds = [int(w) for w in worlds]
+        bad = [w for w in worlds if not 0 <= w < self.n_worlds]
+        if bad:
+            raise ValueError(f"no world {bad[0]} to reset: worlds are 0..{self.n_worlds - 1}")
+        if len(set(worlds)) != len(worlds):
+            raise ValueError(f"a world is named twice in {worlds}")
         if seeds is not None:
             if len(seeds) != len(worlds):
                 raise ValueError(f"{len(worlds)} worlds to reset but {len(seeds)} seeds")
-            for w, s in zip(worlds, seeds):
-                self.seeds[w] = int(s)
+            for w, s in zip(worlds, [int(s) for s in seeds]):
+                self.seeds[w] = s
         gens = [world_generators(self.seeds[w]) for w in worlds]
         for w, g in zip(worlds, gens):
             self._scenario_rng[w] = g["scenario"]

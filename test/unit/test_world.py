@@ -66,8 +66,15 @@ def test_reset_at_restarts_only_those_worlds_as_new_worlds_of_their_seeds():
         for a, b, c in zip(got, new, old):
             assert np.array_equal(a[1], b[0], equal_nan=True), k  # the reset world: a new one
             assert np.array_equal(a[[0, 2]], c[[0, 2]], equal_nan=True), k  # the others run on
-    with pytest.raises(ValueError, match="2 worlds to reset but 1 seeds"):
-        world.reset_at([0, 2], seeds=[4])
+    for worlds, seeds, error in [
+        ([0, 2], [4], "2 worlds to reset but 1 seeds"),
+        ([3], None, "no world 3 to reset: worlds are 0..2"),
+        ([-1], [4], "no world -1"),
+        ([0, 0], [4, 5], "named twice"),
+    ]:
+        with pytest.raises(ValueError, match=error):
+            world.reset_at(worlds, seeds)
+        assert world.seeds == [1, 9, 3]  # refused before anything changed
 
 
 def test_measurements_shapes_and_relative_position():
