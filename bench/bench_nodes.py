@@ -224,7 +224,10 @@ def main() -> None:
         help="follower counts of the real-time trials (default 4 8 16)",
     )
     parser.add_argument(
-        "--realtime-steps", type=int, default=300, help="steps of each real-time trial (30 s)"
+        "--realtime-steps",
+        type=int,
+        default=300,
+        help="steps of each real-time trial (default 300: 30 s at 10 Hz)",
     )
     parser.add_argument(
         "--only-realtime", action="store_true", help="run the real-time trials alone"

@@ -462,7 +462,9 @@ def build_parser() -> argparse.ArgumentParser:
         help="number of followers, one process each, slots evenly spaced on the "
         "formation_radius_m circle (default 4; 1-32)",
     )
-    demo.add_argument("--steps", type=int, default=1000, help="lockstep steps (default 1000)")
+    demo.add_argument(
+        "--steps", type=int, default=1000, help="simulator steps, in either mode (default 1000)"
+    )
     demo.add_argument("--seed", type=int, default=0, help="world seed (default 0)")
     demo.add_argument(
         "--controller",

@@ -20,6 +20,8 @@ from dataclasses import dataclass
 from pathlib import Path
 
 DONE = "sweep.json"  # written in a run directory once its train command has exited 0
+# train options the sweep sets itself (the grid's axes and the run directory)
+OWN_OPTIONS = {"cost", "seed", "out", "overwrite"}
 
 
 @dataclass(frozen=True)
@@ -32,50 +34,76 @@ class Run:
     options: tuple[tuple[str, str], ...]  # (train option without --, value)
 
     def train_args(self, out: Path) -> list[str]:
-        """The ``formation-control train`` arguments of this run."""
+        """The ``formation-control train`` arguments of this run; ``true``/``false`` give a
+        boolean option's ``--name`` / ``--no-name``."""
         args = ["train", "--cost", self.cost, "--seed", str(self.seed)]
         for key, value in self.options:
-            args += [f"--{key}", value]
+            if value.lower() in ("true", "false"):
+                args.append(f"--{key}" if value.lower() == "true" else f"--no-{key}")
+            else:
+                args += [f"--{key}", *value.split()]
         return [*args, "--out", str(out / self.name), "--overwrite"]
+
+    def command(self, out: Path) -> str:
+        return " ".join(["formation-control", *self.train_args(out)])
 
 
 def parse_options(texts: list[str]) -> list[tuple[str, list[str]]]:
-    """``["total_env_steps=2e4,4e4"]`` -> ``[("total-env-steps", ["2e4", "4e4"])]``."""
-    grid = []
+    """``["total_env_steps=2e4,4e4"]`` -> ``[("total-env-steps", ["2e4", "4e4"])]``; a
+    value with spaces is several values of one option (``hidden=64 64``)."""
+    grid: list[tuple[str, list[str]]] = []
     for text in texts:
         key, sep, values = text.partition("=")
+        key = key.strip().lstrip("-").replace("_", "-")
         choices = [v.strip() for v in values.split(",") if v.strip()]
-        if not sep or not key.strip() or not choices:
+        if not sep or not key or not choices:
             raise ValueError(f"--option takes NAME=V1[,V2...], got '{text}'")
-        grid.append((key.strip().lstrip("-").replace("_", "-"), choices))
+        if key in OWN_OPTIONS:
+            raise ValueError(f"--option {key}: the sweep sets it (use --costs, --seeds, --out)")
+        if key in (k for k, _ in grid):
+            raise ValueError(f"--option {key} given twice: give its values as {key}=V1,V2")
+        grid.append((key, choices))
     return grid
 
 
 def grid_runs(costs: list[str], seeds: list[int], options: list[str]) -> list[Run]:
-    """Every combination, named ``<cost>-seed<seed>[-<option>=<value>...]``."""
+    """Every combination, named ``<cost>-seed<seed>[-<option>=<value>...]`` by the options
+    with more than one value (the others are the same in every run)."""
     grid = parse_options(options)
     keys = [k for k, _ in grid]
+    swept = {k for k, v in grid if len(v) > 1}
     runs = []
     for cost, seed, *values in itertools.product(costs, seeds, *(v for _, v in grid)):
         chosen = tuple(zip(keys, values))
-        name = "-".join([f"{cost}-seed{seed}", *(f"{k}={v}" for k, v in chosen)])
-        runs.append(Run(name, cost, seed, chosen))
+        tags = [f"{k}={v.replace(' ', '_')}" for k, v in chosen if k in swept]
+        runs.append(Run("-".join([f"{cost}-seed{seed}", *tags]), cost, seed, chosen))
     if len({r.name for r in runs}) != len(runs):
         raise ValueError("the grid names a run twice (a cost, seed or value given twice)")
     return runs
 
 
 def check_runs(runs: list[Run], out: Path) -> None:
-    """Parse every run's train command as the CLI would, so a bad option fails now, not on a
-    worker an hour in."""
-    from formation_control.cli import build_parser
+    """Build every run's training config as ``train`` would, so that a bad option, or options
+    that clash, fail now and not on a worker an hour in; and refuse a finished run in ``out``
+    that was made by another command."""
+    from formation_control.cli import build_parser, train_config, world_params
 
     parser = build_parser()
     for run in runs:
         try:
-            parser.parse_args(run.train_args(out))
+            args = parser.parse_args(run.train_args(out))
         except SystemExit as exc:
             raise ValueError(f"run {run.name}: its train options are refused (above)") from exc
+        try:
+            train_config(args), world_params(args.params)
+        except ValueError as exc:
+            raise ValueError(f"run {run.name}: {exc}") from None
+        done = out / run.name / DONE
+        if done.is_file() and json.loads(done.read_text())["command"] != run.command(out):
+            raise ValueError(
+                f"{out / run.name} holds a finished run of another command "
+                f"({done}): choose another --out"
+            )
 
 
 def train_run(args: list[str], out_dir: str) -> dict:
@@ -88,7 +116,7 @@ def train_run(args: list[str], out_dir: str) -> dict:
     with open(run_dir / "train.log", "w") as log:
         rc = subprocess.call(command, stdout=log, stderr=subprocess.STDOUT)
     result = {
-        "command": " ".join(["formation-control", *args]),
+        "command": " ".join(["formation-control", *args]),  # = Run.command
         "wall_s": round(time.perf_counter() - t0, 1),
         "returncode": rc,
     }
@@ -121,6 +149,8 @@ def run_sweep(
     out.mkdir(parents=True, exist_ok=True)
     todo = [r for r in runs if not (out / r.name / DONE).is_file()]
     skipped = len(runs) - len(todo)
+    if skipped:
+        print(f"{skipped} of {len(runs)} runs finished before: skipped")
     ray.init(
         address=address,
         num_cpus=None if address else cpus,

@@ -166,7 +166,7 @@ class WorldParams:
         if self.slot_angles_deg and len(self.slot_angles_deg) != self.n_followers:
             raise ValueError(
                 f"slot_angles_deg has {len(self.slot_angles_deg)} entries "
-                f"but n_followers={self.n_followers}"
+                f"but n_followers={self.n_followers} (slot_angles_deg=() spaces the slots evenly)"
             )
         if len(self.process_noise_cov) != 5 or min(self.process_noise_cov) < 0.0:
             raise ValueError(

@@ -60,7 +60,12 @@ class World:
         """Start ``worlds`` afresh, each from its seed (or from ``seeds``, one per world, which
         become theirs), while the others run on: afterwards world ``w`` draws exactly what a
         new ``World`` of seed ``seeds[w]`` would."""
-        worlds = [int(w) for w in worlds]
+        given = np.asarray(list(worlds))
+        if given.size and given.dtype.kind not in "iu":
+            raise ValueError(
+                f"worlds must be indices (np.flatnonzero of a mask), got dtype {given.dtype}"
+            )
+        worlds = [int(w) for w in given]
         bad = [w for w in worlds if not 0 <= w < self.n_worlds]
         if bad:
             raise ValueError(f"no world {bad[0]} to reset: worlds are 0..{self.n_worlds - 1}")
@@ -69,8 +74,10 @@ class World:
         if seeds is not None:
             if len(seeds) != len(worlds):
                 raise ValueError(f"{len(worlds)} worlds to reset but {len(seeds)} seeds")
-            for w, s in zip(worlds, [int(s) for s in seeds]):
-                self.seeds[w] = s
+            if not all(isinstance(s, (int, np.integer)) and s >= 0 for s in seeds):
+                raise ValueError(f"seeds must be non-negative integers, got {list(seeds)}")
+            for w, s in zip(worlds, seeds):
+                self.seeds[w] = int(s)
         gens = [world_generators(self.seeds[w]) for w in worlds]
         for w, g in zip(worlds, gens):
             self._scenario_rng[w] = g["scenario"]
@@ -105,6 +112,12 @@ class World:
         navigator node); otherwise the batched ``Navigators`` advance it.
         """
         p = self.params
+        accel = np.asarray(accel, dtype=np.float64)
+        if accel.shape != (self.n_worlds, self.n_followers, 2):
+            raise ValueError(
+                f"accel must be (W, F, 2) = ({self.n_worlds}, {self.n_followers}, 2) [a, beta], "
+                f"got {accel.shape}"
+            )
         self.state = follower_step(
             self.state,
             accel,

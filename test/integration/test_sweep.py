@@ -39,7 +39,7 @@ def test_a_two_run_sweep_trains_both_evaluates_them_and_resumes(tmp_path):
     done = sweep(tmp_path)
     assert done.returncode == 0, done.stdout + done.stderr
     names = sorted(p.name for p in tmp_path.iterdir() if p.is_dir())
-    assert len(names) == 2 and names[0].startswith("stream-seed0") and "seed1" in names[1]
+    assert names == ["stream-seed0", "stream-seed1"]  # named by what differs
     for name in names:
         for f in ("log.csv", "actor.onnx", "policy.json", "config.json", "sweep.json"):
             assert (tmp_path / name / f).is_file(), (name, f)
@@ -57,14 +57,25 @@ def test_a_two_run_sweep_trains_both_evaluates_them_and_resumes(tmp_path):
     again = sweep(tmp_path)
     assert again.returncode == 0, again.stdout + again.stderr
     assert json.loads((tmp_path / "summary.json").read_text())["skipped_finished"] == 1
+    assert "1 of 2 runs finished before: skipped" in again.stdout
     assert (tmp_path / names[0] / "actor.onnx").read_bytes() == actors[names[0]]  # untouched
     assert (tmp_path / names[1] / "sweep.json").is_file()
 
 
-def test_a_bad_option_is_refused_before_anything_runs(tmp_path):
+@pytest.mark.parametrize(
+    ("options", "said"),
+    [
+        (["steps=-5"], "its train options are refused"),
+        (["steps=10"], "learning_starts (1000) must be below total_env_steps (10)"),  # two clash
+        (["seed=3"], "--option seed: the sweep sets it"),
+        (["steps=100", "steps=200"], "--option steps given twice"),
+    ],
+)
+def test_a_bad_option_is_refused_before_anything_runs(tmp_path, options, said):
     done = subprocess.run(
-        [str(CLI), "sweep", "--costs", "stream", "--option", "steps=-5", "--out", str(tmp_path)],
+        [str(CLI), "sweep", "--costs", "stream", "--out", str(tmp_path)]
+        + [arg for o in options for arg in ("--option", o)],
         capture_output=True, text=True, timeout=120,
     )  # fmt: skip
-    assert done.returncode == 2 and "refused" in done.stderr, done.stderr
+    assert done.returncode == 2 and said in done.stderr, done.stderr
     assert not any(tmp_path.iterdir())

@@ -71,6 +71,9 @@ def test_reset_at_restarts_only_those_worlds_as_new_worlds_of_their_seeds():
         ([3], None, "no world 3 to reset: worlds are 0..2"),
         ([-1], [4], "no world -1"),
         ([0, 0], [4, 5], "named twice"),
+        (np.array([True, False, True]), None, "must be indices"),
+        ([0], [-5], "non-negative integers"),
+        ([0], [1.7], "non-negative integers"),
     ]:
         with pytest.raises(ValueError, match=error):
             world.reset_at(worlds, seeds)
@@ -124,3 +127,10 @@ def test_follower_pair_contact():
     assert pair.all() and not obstacle.any()
     assert np.hypot(*(state[0, 0, :2] - state[0, 1, :2])) >= 2 * 0.0707 - 1e-12
     assert np.all(state[0, :, 2] == 0.0)
+
+
+def test_step_refuses_inputs_of_the_wrong_shape():
+    world = World(P, [1, 2, 3])
+    for shape in [(1, P.n_followers, 2), (3, P.n_followers, 3), (P.n_followers, 2)]:
+        with pytest.raises(ValueError, match=r"accel must be \(W, F, 2\) = \(3, 4, 2\)"):
+            world.step(np.zeros(shape))
