@@ -64,7 +64,9 @@ def update_time_s(cfg: DDPGConfig, threads: int, n: int) -> float:
 
 def loop_rate(cfg: DDPGConfig, threads: int, steps: int) -> float:
     with tempfile.TemporaryDirectory() as tmp:
-        run = replace(cfg, total_env_steps=steps, learning_starts=50, threads=threads)
+        run = replace(
+            cfg, total_env_steps=steps, learning_starts=50, actor_starts=50, threads=threads
+        )
         t0 = time.perf_counter()
         train(run, Path(tmp), progress=False)
         return steps / (time.perf_counter() - t0)
