@@ -3,4 +3,5 @@
 trial_recorder:
   ros__parameters:
     bag_path: ""
+    executor: events
     flush_every_s: 0.5

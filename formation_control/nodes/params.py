@@ -6,8 +6,24 @@ from dataclasses import dataclass
 
 from sim_world.params import WorldParams, param_specs, spec
 
-EXECUTORS = ("events", "single")  # rclpy executors of the follower_controller node
+EXECUTORS = ("events", "single")  # rclpy executors a node can spin on
 SYNC_MODES = ("timer", "lockstep")  # when the follower_controller steps
+
+
+def check_executor(value: str) -> None:
+    if value not in EXECUTORS:
+        raise ValueError(f"executor must be one of {', '.join(EXECUTORS)}, got '{value}'")
+
+
+def executor_spec():
+    """Every node's rclpy executor; 'events' by default: the SingleThreadedExecutor rebuilds its
+    wait set in Python on every wake, which cost the 16-follower trial's recorder 36 % of a
+    core against 10 % (bench/bench_nodes.py, docs/PERFORMANCE.md)."""
+    return spec(
+        "events",
+        "rclpy executor: 'events' (EventsExecutor, experimental in Jazzy: an event queue in "
+        "C++) or 'single' (SingleThreadedExecutor)",
+    )
 
 
 @dataclass(frozen=True)
@@ -16,6 +32,7 @@ class SimNodeParams:
         0, "World seed: fixes obstacles, navigator goals and all noise", 0, 2**31 - 1
     )
     steps: int = spec(0, "Steps to run before the node exits (0 = run until shut down)", 0, 10**9)
+    executor: str = executor_spec()
     mode: str = spec(
         "lockstep",
         "'lockstep' (step when every controller answered) or 'realtime' (10 Hz wall clock)",
@@ -45,6 +62,7 @@ class SimNodeParams:
     )
 
     def __post_init__(self) -> None:
+        check_executor(self.executor)
         if self.mode not in ("lockstep", "realtime"):
             raise ValueError(f"mode must be 'lockstep' or 'realtime', got '{self.mode}'")
         if self.command_interface not in ("accel", "vel"):
@@ -60,6 +78,7 @@ class RecorderNodeParams:
         "Directory of the rosbag2 bag to write (MCAP); must not exist; empty = "
         "trial_YYYY_MM_DD-HH_MM_SS in the working directory",
     )
+    executor: str = executor_spec()
     n_followers: int = spec(4, "Followers whose topics are recorded", 1, 32)
     flush_every_s: float = spec(
         0.5,
@@ -68,6 +87,9 @@ class RecorderNodeParams:
         0.05,
         60.0,
     )
+
+    def __post_init__(self) -> None:
+        check_executor(self.executor)
 
 
 @dataclass(frozen=True)
@@ -125,11 +147,7 @@ class ControllerNodeParams:
         "Stream avoidance: 'python' (fastest for one robot, ~105 MB RSS), 'numpy' "
         "(the reference) or 'numba' (loads numba: ~220 MB)",
     )
-    executor: str = spec(
-        "events",
-        "rclpy executor: 'events' (EventsExecutor, experimental in Jazzy; ~0.4 ms less "
-        "scan->cmd latency here) or 'single' (SingleThreadedExecutor)",
-    )
+    executor: str = executor_spec()
     sync: str = spec(
         "timer",
         "'timer': step every dt_s from the latest input of each kind, whatever their rates and "
@@ -198,10 +216,7 @@ class ControllerNodeParams:
             )
         if self.sync not in SYNC_MODES:
             raise ValueError(f"sync must be one of {', '.join(SYNC_MODES)}, got '{self.sync}'")
-        if self.executor not in EXECUTORS:
-            raise ValueError(
-                f"executor must be one of {', '.join(EXECUTORS)}, got '{self.executor}'"
-            )
+        check_executor(self.executor)
         if self.robot_index >= len(self.slot_angles_deg):
             raise ValueError(
                 f"robot_index {self.robot_index} has no entry in slot_angles_deg "

@@ -35,7 +35,7 @@ from formation_control.nodes.conversions import (
 )
 from formation_control.nodes.params import SimNodeParams
 from formation_control.nodes.ros_params import declare, refuse_unknown_overrides
-from formation_control.nodes.runner import LATCHED, RELIABLE, run_node
+from formation_control.nodes.runner import LATCHED, RELIABLE, make_executor, run_node
 from sim_world.dynamics import braking_inputs
 from sim_world.metrics import CONTACT_OBSTACLE, CONTACT_PAIR
 from sim_world.params import WorldParams
@@ -285,7 +285,9 @@ class SimWorldNode(Node):
 
 
 def main(args: list[str] | None = None) -> None:
-    run_node(SimWorldNode, "sim_world", args)
+    run_node(
+        SimWorldNode, "sim_world", args, executor_of=lambda node: make_executor(node.p.executor)
+    )
 
 
 if __name__ == "__main__":

@@ -33,7 +33,7 @@ from visualization_msgs.msg import MarkerArray
 from formation_control.bag_repair import flush
 from formation_control.nodes.params import RecorderNodeParams
 from formation_control.nodes.ros_params import declare, refuse_unknown_overrides
-from formation_control.nodes.runner import LATCHED, run_node
+from formation_control.nodes.runner import LATCHED, make_executor, run_node
 
 RELIABLE = QoSProfile(depth=200, reliability=ReliabilityPolicy.RELIABLE)
 
@@ -139,7 +139,13 @@ class TrialRecorder(Node):
 
 
 def main(args: list[str] | None = None) -> None:
-    run_node(TrialRecorder, "trial_recorder", args, before_destroy=TrialRecorder.close)
+    run_node(
+        TrialRecorder,
+        "trial_recorder",
+        args,
+        before_destroy=TrialRecorder.close,
+        executor_of=lambda node: make_executor(node.p.executor),
+    )
 
 
 if __name__ == "__main__":
