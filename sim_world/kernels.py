@@ -3,10 +3,11 @@
 Each follows its numpy specification operation for operation, so results are bit-identical:
 ``follower_step`` = ``dynamics.clip_inputs`` -> ``unicycle_step`` -> ``+ process_noise`` ->
 ``apply_limits``; ``resolve_contacts`` = ``contact.resolve_contacts``; ``measure_agents`` =
-``sensing.measure_agents`` with the noise scaled inside. Distances and bearings still come
-from ``np.hypot`` / ``np.arctan2``, whose results differ from libm's in the last bit on some
-machines. The tests compare each with its specification. Kept apart from those modules so
-the controllers, which import them, never load numba.
+``sensing.measure_agents`` with the noise scaled inside. Distances use ``math.hypot``, which
+numba takes from libm as ``np.hypot`` does; bearings still come from ``np.arctan2``, whose
+SIMD results differ from libm's ``atan2`` in the last bit on this machine. The tests compare
+each kernel with its specification. Kept apart from those modules so the controllers, which
+import them, never load numba.
 """
 
 from __future__ import annotations
