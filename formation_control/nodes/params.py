@@ -15,12 +15,14 @@ def check_executor(value: str) -> None:
         raise ValueError(f"executor must be one of {', '.join(EXECUTORS)}, got '{value}'")
 
 
-def executor_spec():
-    """Every node's rclpy executor; 'events' by default: the SingleThreadedExecutor rebuilds its
-    wait set in Python on every wake, which cost the 16-follower trial's recorder 36 % of a
-    core against 10 % (bench/bench_nodes.py, docs/PERFORMANCE.md)."""
+def executor_spec(default: str):
+    """A node's rclpy executor. The SingleThreadedExecutor rebuilds its wait set in Python on
+    every wake: in the 16-follower real-time trial the recorder took 36 % of a core on it and
+    10-13 % on the EventsExecutor (docs/PERFORMANCE.md). The simulator and the recorder stay on
+    the SingleThreadedExecutor by default: on the EventsExecutor one fresh-clone test run
+    failed three trial tests, not understood yet."""
     return spec(
-        "events",
+        default,
         "rclpy executor: 'events' (EventsExecutor, experimental in Jazzy: an event queue in "
         "C++) or 'single' (SingleThreadedExecutor)",
     )
@@ -32,7 +34,7 @@ class SimNodeParams:
         0, "World seed: fixes obstacles, navigator goals and all noise", 0, 2**31 - 1
     )
     steps: int = spec(0, "Steps to run before the node exits (0 = run until shut down)", 0, 10**9)
-    executor: str = executor_spec()
+    executor: str = executor_spec("single")
     mode: str = spec(
         "lockstep",
         "'lockstep' (step when every controller answered) or 'realtime' (10 Hz wall clock)",
@@ -78,7 +80,7 @@ class RecorderNodeParams:
         "Directory of the rosbag2 bag to write (MCAP); must not exist; empty = "
         "trial_YYYY_MM_DD-HH_MM_SS in the working directory",
     )
-    executor: str = executor_spec()
+    executor: str = executor_spec("single")
     n_followers: int = spec(4, "Followers whose topics are recorded", 1, 32)
     flush_every_s: float = spec(
         0.5,
@@ -147,7 +149,7 @@ class ControllerNodeParams:
         "Stream avoidance: 'python' (fastest for one robot, ~105 MB RSS), 'numpy' "
         "(the reference) or 'numba' (loads numba: ~220 MB)",
     )
-    executor: str = executor_spec()
+    executor: str = executor_spec("events")
     sync: str = spec(
         "timer",
         "'timer': step every dt_s from the latest input of each kind, whatever their rates and "
