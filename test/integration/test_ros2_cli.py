@@ -243,15 +243,18 @@ def test_robot_launch_runs_one_controller_on_the_robots_topics(workspace, tmp_pa
     proc = start(sourced(workspace, cmd), tmp_path, env, log)
     try:
         wait_for(log, "stopping: scan (none yet)", proc, 60)  # the turtlebot3.yaml hold is 0.5 s
-        info = subprocess.run(
-            sourced(
-                workspace, "ros2 node info --no-daemon --spin-time 3 /tb3/follower_controller"
-            ),
-            env=env,
-            capture_output=True,
-            text=True,
-            timeout=60,
-        )
+        for _ in range(5):  # discovery within --spin-time is not guaranteed on a loaded machine
+            info = subprocess.run(
+                sourced(
+                    workspace, "ros2 node info --no-daemon --spin-time 3 /tb3/follower_controller"
+                ),
+                env=env,
+                capture_output=True,
+                text=True,
+                timeout=60,
+            )
+            if "Unable to find node" not in info.stdout + info.stderr:
+                break
         out = info.stdout
         assert "/tb3/base_scan: sensor_msgs/msg/LaserScan" in out, out + info.stderr
         assert "/wheel_odom: nav_msgs/msg/Odometry" in out, out
