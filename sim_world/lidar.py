@@ -144,6 +144,29 @@ def _scan_kernel(
         cursor[w] = k
 
 
+def _scene(
+    pos_m: np.ndarray,
+    heading_rad: np.ndarray,
+    obs_centre_m: np.ndarray,
+    obs_radius_m: np.ndarray,
+    body_radius_m: float,
+    geom: BeamGeometry,
+) -> tuple:
+    """The kernels' leading arguments (those of ``_cast_robot`` but the robot and ``out``), as
+    contiguous float64 arrays and floats."""
+    return (
+        np.ascontiguousarray(pos_m, dtype=np.float64),
+        np.ascontiguousarray(heading_rad, dtype=np.float64),
+        np.ascontiguousarray(obs_centre_m, dtype=np.float64),
+        np.ascontiguousarray(obs_radius_m, dtype=np.float64),
+        float(body_radius_m),
+        geom.angle_min_rad,
+        geom.angle_increment_rad,
+        geom.n_beams,
+        geom.range_max_m,
+    )
+
+
 def scan(
     pos_m: np.ndarray,
     heading_rad: np.ndarray,
@@ -162,15 +185,7 @@ def scan(
     pool.reserve(n_robots * geom.n_beams)
     out = np.empty((*heading_rad.shape, geom.n_beams))
     _scan_kernel(
-        np.ascontiguousarray(pos_m, dtype=np.float64),
-        np.ascontiguousarray(heading_rad, dtype=np.float64),
-        np.ascontiguousarray(obs_centre_m, dtype=np.float64),
-        np.ascontiguousarray(obs_radius_m, dtype=np.float64),
-        float(body_radius_m),
-        geom.angle_min_rad,
-        geom.angle_increment_rad,
-        geom.n_beams,
-        geom.range_max_m,
+        *_scene(pos_m, heading_rad, obs_centre_m, obs_radius_m, body_radius_m, geom),
         float(noise_std_m),
         geom.range_min_m,
         pool.buffer,
@@ -194,18 +209,7 @@ def cast(
     ``obs_radius_m`` (W, O) with radius 0 for an absent obstacle. Returns (W, R, n_beams).
     """
     out = np.empty((*heading_rad.shape, geom.n_beams))
-    _cast_kernel(
-        np.ascontiguousarray(pos_m, dtype=np.float64),
-        np.ascontiguousarray(heading_rad, dtype=np.float64),
-        np.ascontiguousarray(obs_centre_m, dtype=np.float64),
-        np.ascontiguousarray(obs_radius_m, dtype=np.float64),
-        float(body_radius_m),
-        geom.angle_min_rad,
-        geom.angle_increment_rad,
-        geom.n_beams,
-        geom.range_max_m,
-        out,
-    )
+    _cast_kernel(*_scene(pos_m, heading_rad, obs_centre_m, obs_radius_m, body_radius_m, geom), out)
     return out
 
 

@@ -165,10 +165,6 @@ class World:
             self.state[..., :2], self.obs_centre_m, self.obs_radius_m, self.params.body_radius_m
         )
 
-    def agent_positions(self) -> np.ndarray:
-        """(W, F + 1, 2), navigator first."""
-        return np.concatenate([self.nav_state[:, None, :2], self.state[..., :2]], axis=1)
-
     def scan(self) -> np.ndarray:
         """Noisy lidar of every follower: (W, F, B), +inf = no return."""
         return lidar.scan(
