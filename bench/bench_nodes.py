@@ -87,52 +87,10 @@ def latency_s(controller: str, seconds: float) -> np.ndarray:
         proc.wait(timeout=20)
 
 
-def node_rss_mb(stop: threading.Event, peak: dict[str, float]) -> None:
-    """Sample VmRSS of every formation_control node process until ``stop``; keep each one's
-    peak."""
-    while not stop.is_set():
-        for pid in os.listdir("/proc"):
-            if not pid.isdigit():
-                continue
-            try:
-                cmd = Path(f"/proc/{pid}/cmdline").read_bytes().split(b"\0")
-                status = Path(f"/proc/{pid}/status").read_text()
-            except OSError:
-                continue
-            mods = [c.decode() for c in cmd if c.startswith(b"formation_control.nodes.")]
-            rss = re.search(r"VmRSS:\s+(\d+) kB", status)
-            if mods and rss:
-                name = mods[0].rsplit(".", 1)[1]
-                if "__ns:=" in " ".join(c.decode(errors="replace") for c in cmd):
-                    name += " (each)"
-                peak[name] = max(peak.get(name, 0.0), int(rss.group(1)) / 1024)
-        stop.wait(0.2)
-
-
-def lockstep_rate(followers: int, steps: int, controller: str) -> tuple[float, dict[str, float]]:
-    """Steps/s of a lockstep trial between its 'step 100 done' and last 'step N done' log lines."""
-    peak: dict[str, float] = {}
-    stop = threading.Event()
-    sampler = threading.Thread(target=node_rss_mb, args=(stop, peak), daemon=True)
-    sampler.start()
-    with tempfile.TemporaryDirectory() as tmp:
-        try:
-            run_trial(followers, steps, 0, Path(tmp), controller, timeout_s=600)
-        finally:
-            stop.set()
-            sampler.join()
-        text = (Path(tmp) / "logs" / "sim_world.log").read_text()
-    stamps = {
-        int(k): float(t)
-        for t, k in re.findall(r"\[(\d+\.\d+)\] \[sim_world\]: step (\d+) done", text)
-    }
-    first, last = min(stamps), max(stamps)
-    return (last - first) / (stamps[last] - stamps[first]), peak
-
-
 def sample_nodes(stop: threading.Event, seen: dict[int, dict]) -> None:
-    """Every 0.5 s until ``stop``: each formation_control node process's name, its samples
-    (monotonic s, CPU seconds user + system) and peak RSS [MB]."""
+    """Every 0.2 s until ``stop``: each formation_control node process's name (the node
+    ``formation_control.nodes.entry`` runs), its samples (monotonic s, CPU seconds user +
+    system) and peak RSS [MB]."""
     tick = os.sysconf("SC_CLK_TCK")
     while not stop.is_set():
         now = time.monotonic()
@@ -150,7 +108,41 @@ def sample_nodes(stop: threading.Event, seen: dict[int, dict]) -> None:
             entry = seen.setdefault(int(pid), {"name": name, "samples": [], "rss_mb": 0.0})
             entry["samples"].append((now, (int(stat[11]) + int(stat[12])) / tick))
             entry["rss_mb"] = max(entry["rss_mb"], rss)
-        stop.wait(0.5)
+        stop.wait(0.2)
+
+
+def sampled_trial(
+    followers: int, steps: int, controller: str, out: Path, mode: str
+) -> tuple[Path, dict[int, dict]]:
+    """``run_trial`` into ``out`` while ``sample_nodes`` watches its processes: the bag and the
+    samples per process."""
+    seen: dict[int, dict] = {}
+    stop = threading.Event()
+    sampler = threading.Thread(target=sample_nodes, args=(stop, seen), daemon=True)
+    sampler.start()
+    try:
+        bag, _ = run_trial(followers, steps, 0, out, controller, timeout_s=600, mode=mode)
+    finally:
+        stop.set()
+        sampler.join()
+    return bag, seen
+
+
+def lockstep_rate(followers: int, steps: int, controller: str) -> tuple[float, dict[str, float]]:
+    """Steps/s of a lockstep trial between its 'step 100 done' and last 'step N done' log
+    lines, and the peak RSS of each kind of node process [MB]."""
+    with tempfile.TemporaryDirectory() as tmp:
+        _, seen = sampled_trial(followers, steps, controller, Path(tmp), "lockstep")
+        text = (Path(tmp) / "logs" / "sim_world.log").read_text()
+    stamps = {
+        int(k): float(t)
+        for t, k in re.findall(r"\[(\d+\.\d+)\] \[sim_world\]: step (\d+) done", text)
+    }
+    first, last = min(stamps), max(stamps)
+    peak: dict[str, float] = {}
+    for entry in seen.values():
+        peak[entry["name"]] = max(peak.get(entry["name"], 0.0), entry["rss_mb"])
+    return (last - first) / (stamps[last] - stamps[first]), peak
 
 
 def realtime_scale(followers: int, steps: int, controller: str) -> dict[str, float]:
@@ -162,18 +154,8 @@ def realtime_scale(followers: int, steps: int, controller: str) -> dict[str, flo
     (start-up left out) and peak RSS."""
     from formation_control.bag_report import command_gaps, read_trial
 
-    seen: dict[int, dict] = {}
-    stop = threading.Event()
-    sampler = threading.Thread(target=sample_nodes, args=(stop, seen), daemon=True)
-    sampler.start()
     with tempfile.TemporaryDirectory() as tmp:
-        try:
-            bag, _ = run_trial(
-                followers, steps, 0, Path(tmp), controller, timeout_s=600, mode="realtime"
-            )
-        finally:
-            stop.set()
-            sampler.join()
+        bag, seen = sampled_trial(followers, steps, controller, Path(tmp), "realtime")
         text = (Path(tmp) / "logs" / "sim_world.log").read_text()
         trial = read_trial(bag)
     start = float(re.search(r"\[(\d+\.\d+)\] \[sim_world\]: all nodes matched", text)[1])
@@ -292,7 +274,7 @@ def node_figures(args: argparse.Namespace) -> dict:
         rate, rss = lockstep_rate(n, args.steps, args.controller)
         print(f"lockstep trial, {n} followers     {rate:7.1f} steps/s")
         print(
-            "  peak RSS per node process       "
+            "  peak RSS per node process (max) "
             + ", ".join(f"{k} {v:.0f} MB" for k, v in sorted(rss.items()))
         )
         figures[f"lockstep_steps_per_s_{n}"] = rate
