@@ -125,13 +125,15 @@ def train_run(args: list[str], out_dir: str) -> dict:
     return result
 
 
-def evaluate_run(run_dir: str, episodes: int, steps: int, seed0: int) -> dict[str, float]:
-    """The run's policy on held-out worlds (``evaluate``'s metrics)."""
-    from formation_control.cli import evaluate_method
-    from sim_world.params import WorldParams
+def evaluate_run(
+    run_dir: str, params: str | None, episodes: int, steps: int, seed0: int
+) -> dict[str, float]:
+    """The run's policy on held-out worlds (``evaluate``'s metrics), in the world it was
+    trained for (its ``params`` file, else the paper's)."""
+    from formation_control.cli import evaluate_method, world_params
 
     proto = {"episodes": episodes, "steps": steps, "seed0": seed0}
-    return evaluate_method(WorldParams(), run_dir, proto)[0]
+    return evaluate_method(world_params(params), run_dir, proto)[0]
 
 
 def run_sweep(
@@ -174,7 +176,12 @@ def run_sweep(
         finished = [r for r in runs if (out / r.name / DONE).is_file()]
         eval_task = ray.remote(num_cpus=1)(evaluate_run)
         metrics = ray.get(
-            [eval_task.remote(str(out / r.name), *eval_protocol.values()) for r in finished]
+            [
+                eval_task.remote(
+                    str(out / r.name), dict(r.options).get("params"), *eval_protocol.values()
+                )
+                for r in finished
+            ]
         )
     finally:
         ray.shutdown()
