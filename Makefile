@@ -7,6 +7,8 @@ STAMP := $(VENV)/.installed
 # has it; without it the tests that need it skip and say why
 ROS2_CLI ?= $(firstword $(wildcard ../shared/ros2-cli /work/shared/ros2-cli))
 ROS2_STAMP := $(VENV)/.ros2-cli
+# tf2_msgs (no wheel) built into the venv with the ros2-cli's colcon, for the simulator's /tf
+IFACE_STAMP := $(VENV)/.interfaces
 DEMO_OUT ?= runs/demo
 
 .PHONY: venv demo test lint test-unit test-integration bench bench-check models seeds clean
@@ -19,13 +21,17 @@ $(STAMP): setup.py
 	$(BIN)/pip install -e '.[ros,train,test,sweep]'
 	touch $(STAMP)
 
-demo: venv
+demo: venv $(IFACE_STAMP)
 	rm -rf $(DEMO_OUT)
 	$(BIN)/formation-control demo --followers 4 --steps 1000 --seed 0 --out $(DEMO_OUT)
 
 $(ROS2_STAMP): $(STAMP)
 	@if [ -n "$(ROS2_CLI)" ]; then bash $(ROS2_CLI)/install.sh $(VENV) && touch $@; \
 	else echo "no ros2-cli here (../shared/ros2-cli): the ros2 run/launch tests will skip"; fi
+
+$(IFACE_STAMP): $(ROS2_STAMP) interfaces/install.sh $(wildcard interfaces/*/* interfaces/*/msg/*)
+	@if [ -x $(BIN)/colcon ]; then bash interfaces/install.sh $(VENV) && touch $@; \
+	else echo "no colcon (ros2-cli) here: tf2_msgs not built, the simulator broadcasts no TF"; fi
 
 test: lint test-unit test-integration
 
@@ -36,7 +42,7 @@ lint: venv
 test-unit: venv
 	$(BIN)/pytest -q test/unit
 
-test-integration: venv $(ROS2_STAMP)
+test-integration: venv $(ROS2_STAMP) $(IFACE_STAMP)
 	$(BIN)/pytest -q test/integration
 
 bench: venv

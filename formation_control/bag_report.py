@@ -17,6 +17,7 @@ import numpy as np
 from rosbags.highlevel import AnyReader
 from rosbags.typesys import Stores, get_typestore
 
+from formation_control.wire import contacts as wire_contacts
 from sim_world.contact import obstacle_clearance
 from sim_world.metrics import CONTACT_OBSTACLE, CONTACT_PAIR, MetricsAccumulator
 from sim_world.params import WorldParams
@@ -92,7 +93,7 @@ def read_trial(bag: Path) -> dict:
                 elif conn.topic == "/navigator/odom":
                     navigator[_stamp(msg)] = (msg.pose.pose.position.x, msg.pose.pose.position.y)
                 elif conn.topic == "/world/contacts":
-                    contacts.append(list(msg.data))
+                    contacts.append(wire_contacts.decode(msg).tolist())
                 else:
                     i, q = _robot(conn.topic), msg.pose.pose.orientation
                     followers[_stamp(msg)][i] = (

@@ -12,3 +12,4 @@ sim_world:
     discovery_timeout_s: 60.0
     wait_for_recorder: false
     cmd_timeout_s: 0.5
+    publish_tf: true

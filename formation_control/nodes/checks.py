@@ -3,7 +3,9 @@
 Standard library and numpy only (the messages are read by attribute, so the tests hand in
 plain objects): each check returns ``None`` for a usable message or a short reason that the
 node logs (throttled, per reason) when it drops the message. A dropped message counts as
-missing data, so the watchdog stops the robot if no good one follows.
+missing data, so the watchdog stops the robot if no good one follows. The suite's own
+measurement formats check themselves (``problem`` in ``formation_control.wire.relative`` and
+``.bearings``).
 """
 
 from __future__ import annotations
@@ -68,22 +70,6 @@ def odometry_problem(msg) -> str | None:
         return f"orientation quaternion of norm {norm:.3g}"
     reason = _finite(twist.linear, ("x",)) or _finite(twist.angular, ("z",))
     return f"twist {reason}" if reason else None
-
-
-def measurement_problem(msg, n_agents: int) -> str | None:
-    """A MarkerArray of range/bearing measurements: ids of agents that exist, each once,
-    finite positions and orientations."""
-    seen = set()
-    for mk in msg.markers:
-        if not 0 <= mk.id < n_agents:
-            return f"marker id {mk.id} is no agent (0..{n_agents - 1})"
-        if mk.id in seen:
-            return f"agent {mk.id} measured twice"
-        seen.add(mk.id)
-        reason = _finite(mk.pose.position, ("x", "y")) or _finite(mk.pose.orientation, ("z", "w"))
-        if reason:
-            return f"agent {mk.id}: {reason}"
-    return None
 
 
 class ReasonThrottle:

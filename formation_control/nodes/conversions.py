@@ -6,11 +6,12 @@ import math
 
 import numpy as np
 from builtin_interfaces.msg import Time
-from geometry_msgs.msg import Quaternion
+from geometry_msgs.msg import Quaternion, TransformStamped
 from nav_msgs.msg import Odometry
-from sensor_msgs.msg import LaserScan
+from sensor_msgs.msg import LaserScan, PointCloud2, PointField
 from visualization_msgs.msg import Marker, MarkerArray
 
+from formation_control.wire import cloud
 from sim_world.beams import BeamGeometry
 
 
@@ -115,34 +116,30 @@ class ScanResampler:
         return out
 
 
-def bearings_to_markers(
-    ids: np.ndarray, range_m: np.ndarray, bearing_rad: np.ndarray, t_s: float, frame: str, ns: str
-) -> MarkerArray:
-    """One ARROW marker per agent: id = agent index, position = range (cos, sin)(bearing) in
-    ``frame``, orientation = the bearing. Keeps each agent's identity; RViz shows it as is."""
-    out = MarkerArray()
-    for i, r, b in zip(ids, range_m, bearing_rad):
-        mk = Marker()
-        mk.header.stamp, mk.header.frame_id, mk.ns, mk.id = stamp(t_s), frame, ns, int(i)
-        mk.type, mk.action = Marker.ARROW, Marker.ADD
-        mk.pose.position.x, mk.pose.position.y = float(r * math.cos(b)), float(r * math.sin(b))
-        mk.pose.orientation = yaw_to_quaternion(float(b))
-        mk.scale.x, mk.scale.y, mk.scale.z = float(r), 0.05, 0.05
-        mk.color.a, mk.color.g = 1.0, 1.0
-        out.markers.append(mk)
-    return out
+def to_cloud(rows: np.ndarray, t: Time, frame: str) -> PointCloud2:
+    """A table of one of ``formation_control.wire``'s formats, rows (N,), as an unordered
+    PointCloud2 stamped ``t`` in ``frame``."""
+    msg = PointCloud2()
+    msg.header.stamp, msg.header.frame_id = t, frame
+    msg.height, msg.width = 1, len(rows)
+    msg.fields = [
+        PointField(name=name, offset=offset, datatype=datatype, count=count)
+        for name, offset, datatype, count in cloud.fields(rows.dtype)
+    ]
+    msg.is_bigendian, msg.is_dense = False, True
+    msg.point_step = rows.dtype.itemsize
+    msg.row_step = msg.point_step * len(rows)
+    msg.data = cloud.pack(rows)
+    return msg
 
 
-def markers_to_bearings(msg: MarkerArray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """ids (n,), ranges (n,), bearings (n,) of a ``bearings_to_markers`` message."""
-    ids = np.array([mk.id for mk in msg.markers], dtype=np.int64)
-    rng = np.array([math.hypot(mk.pose.position.x, mk.pose.position.y) for mk in msg.markers])
-    brg = np.array([quaternion_to_yaw(mk.pose.orientation) for mk in msg.markers])
-    return ids, rng, brg
-
-
-def markers_stamp_ns(msg: MarkerArray, fallback: int = -1) -> int:
-    return stamp_ns(msg.markers[0].header.stamp) if msg.markers else fallback
+def transform(t: Time, parent: str, child: str, x_m: float, y_m: float, yaw_rad: float):
+    """A planar TransformStamped: ``child``'s pose in ``parent``."""
+    tf = TransformStamped()
+    tf.header.stamp, tf.header.frame_id, tf.child_frame_id = t, parent, child
+    tf.transform.translation.x, tf.transform.translation.y = float(x_m), float(y_m)
+    tf.transform.rotation = yaw_to_quaternion(float(yaw_rad))
+    return tf
 
 
 def cylinders_to_markers(

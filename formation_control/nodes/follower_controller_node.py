@@ -1,7 +1,8 @@
 """``follower_controller``: one per robot, started in its namespace (``robot_<i>``).
 
 Subscribes ``scan`` (any LaserScan geometry, resampled to the controller's), ``odom``,
-``relative_agents`` and ``/navigator/bearings``; runs stream avoidance and a controller
+``relative_agents`` and ``/navigator/bearings`` (PointCloud2 tables of
+``formation_control.wire``); runs stream avoidance and a controller
 (the core's, for W = F = 1: a shipped ONNX policy through ONNX Runtime, or a classical one);
 publishes ``cmd_accel`` (AccelStamped: the paper's inputs), ``cmd_vel`` (Twist, or
 TwistStamped by parameter: accelerations integrated over dt and clipped to the limits) and
@@ -27,14 +28,13 @@ from nav_msgs.msg import Odometry
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.qos import qos_profile_sensor_data
-from sensor_msgs.msg import LaserScan
-from visualization_msgs.msg import Marker, MarkerArray
+from sensor_msgs.msg import LaserScan, PointCloud2
+from visualization_msgs.msg import MarkerArray
 
 from formation_control.formation import FormationSetup
 from formation_control.methods import controller_factory
 from formation_control.nodes.checks import (
     ReasonThrottle,
-    measurement_problem,
     odometry_problem,
     scan_is_blind,
     scan_problem,
@@ -42,8 +42,6 @@ from formation_control.nodes.checks import (
 from formation_control.nodes.conversions import (
     ScanResampler,
     cylinders_to_markers,
-    markers_stamp_ns,
-    markers_to_bearings,
     odometry_to_state,
     stamp_from_ns,
     stamp_ns,
@@ -51,6 +49,7 @@ from formation_control.nodes.conversions import (
 from formation_control.nodes.params import ControllerNodeParams
 from formation_control.nodes.ros_params import declare, on_change, refuse_unknown_overrides
 from formation_control.nodes.runner import RELIABLE, make_executor, run_node
+from formation_control.wire import bearings, relative
 from sim_world.beams import BeamGeometry
 from sim_world.params import WorldParams
 from sim_world.scenario import formation_slots
@@ -139,7 +138,7 @@ class FollowerControllerNode(Node):
         self.create_subscription(Odometry, "odom", lambda m: self.on_input("odom", m), RELIABLE)
         for name in ("relative", "bearings"):
             self.create_subscription(
-                MarkerArray, TOPICS[name], lambda m, n=name: self.on_input(n, m), RELIABLE
+                PointCloud2, TOPICS[name], lambda m, n=name: self.on_input(n, m), RELIABLE
             )
         # ages of the inputs, and the timer mode's steps, on the wall clock (steady): with
         # use_sim_time a stalled /clock must not stall the watchdog; lockstep runs on the
@@ -165,7 +164,7 @@ class FollowerControllerNode(Node):
             return scan_problem(msg)
         if name == "odom":
             return odometry_problem(msg)
-        return measurement_problem(msg, self.n_agents)
+        return (relative if name == "relative" else bearings).problem(msg, self.n_agents)
 
     def on_input(self, name: str, msg) -> None:
         """Check, keep the last good message of each kind; in lockstep, step on a full set."""
@@ -173,10 +172,7 @@ class FollowerControllerNode(Node):
         if reason:
             self.warn(f"{TOPICS[name]}: message dropped: {reason}")
             return
-        if name in ("relative", "bearings"):
-            t_ns = markers_stamp_ns(msg, self.latest.get(name, (-1,))[0])
-        else:
-            t_ns = stamp_ns(msg.header.stamp)
+        t_ns = stamp_ns(msg.header.stamp)
         if name == "scan":
             self.blind = scan_is_blind(msg.ranges, msg.range_min, msg.range_max)
         self.latest[name] = (t_ns, self.age_now_ns(), msg)
@@ -252,16 +248,11 @@ class FollowerControllerNode(Node):
             self.age_s("relative", now_ns) <= self.p.relative_max_age_s
         )
         if fresh:
-            rel = self.latest["relative"][2]
-            ids, r, b = markers_to_bearings(rel)
-            live = np.array([mk.action == Marker.ADD for mk in rel.markers], bool)
-            live &= ids != i + 1  # never itself
+            ids, r, b = relative.decode(self.latest["relative"][2])
+            live = ids != i + 1  # never itself
             rng[ids[live]], brg[ids[live]], ok[ids[live]] = r[live], b[live], True
-        bear = self.latest["bearings"][2]
-        _, _, bb = markers_to_bearings(bear)
-        heard = [
-            k for k, mk in enumerate(bear.markers) if mk.id == i + 1 and mk.action == Marker.ADD
-        ]
+        agent, bb = bearings.decode(self.latest["bearings"][2])
+        heard = np.flatnonzero(agent == i + 1)
         return Measurements(
             scan_m=ranges[None, None],
             speed_mps=np.array([[state[2]]]),
@@ -270,8 +261,8 @@ class FollowerControllerNode(Node):
             range_m=rng[None, None],
             bearing_rad=brg[None, None],
             in_range=ok[None, None],
-            broadcast_bearing_rad=np.array([[bb[heard[0]] if heard else 0.0]]),
-            broadcast_valid=np.array([[bool(heard)]]),
+            broadcast_bearing_rad=np.array([[bb[heard[0]] if len(heard) else 0.0]]),
+            broadcast_valid=np.array([[len(heard) > 0]]),
         )
 
     def compute(self, t_ns: int) -> None:

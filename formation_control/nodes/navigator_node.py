@@ -2,8 +2,8 @@
 world seed exactly as the offline world does, or fixed goals from parameters, or a
 ``/navigator/goal`` PoseStamped), publishes ``/navigator/odom`` for the simulator, and
 broadcasts the bearings theta_0j it measures (``/navigator/antenna``) to every follower in
-range on ``/navigator/bearings`` (MarkerArray, id = agent index = follower index + 1,
-DELETE = not in range).
+range on ``/navigator/bearings`` (``formation_control.wire.bearings``: one row per follower
+heard).
 
 Lockstep: on the antenna message of step k it broadcasts, then advances to k+1.
 """
@@ -14,7 +14,7 @@ import numpy as np
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Odometry
 from rclpy.node import Node
-from visualization_msgs.msg import MarkerArray
+from sensor_msgs.msg import PointCloud2
 
 from formation_control.nodes.conversions import stamp_ns, state_to_odometry
 from formation_control.nodes.params import NavigatorNodeParams
@@ -39,8 +39,8 @@ class NavigatorNode(Node):
         self.fixed_goals = [np.array(g) for g in np.reshape(self.p.goals_xy_m, (-1, 2))]
         self.k = 0
         self.pub_odom = self.create_publisher(Odometry, "/navigator/odom", RELIABLE)
-        self.pub_bearings = self.create_publisher(MarkerArray, "/navigator/bearings", RELIABLE)
-        self.create_subscription(MarkerArray, "/navigator/antenna", self.on_antenna, RELIABLE)
+        self.pub_bearings = self.create_publisher(PointCloud2, "/navigator/bearings", RELIABLE)
+        self.create_subscription(PointCloud2, "/navigator/antenna", self.on_antenna, RELIABLE)
         self.create_subscription(PoseStamped, "/navigator/goal", self.on_goal, 10)
 
     def on_goal(self, msg: PoseStamped) -> None:
@@ -57,14 +57,12 @@ class NavigatorNode(Node):
             self.fixed_goals.pop(0)
         return self.plan.state[0]
 
-    def on_antenna(self, msg: MarkerArray) -> None:
-        self.pub_bearings.publish(
-            msg
-        )  # the broadcast: theta_0j for j in range (DELETE = not heard)
+    def on_antenna(self, msg: PointCloud2) -> None:
+        self.pub_bearings.publish(msg)  # the broadcast: theta_0j of every follower heard
         dt = self.world_params.dt_s
-        k = round((stamp_ns(msg.markers[0].header.stamp) if msg.markers else 0) * 1e-9 / dt)
+        k = round(stamp_ns(msg.header.stamp) * 1e-9 / dt)
         state = self.step()
-        self.pub_odom.publish(state_to_odometry(state, (k + 1) * dt, "world", "navigator"))
+        self.pub_odom.publish(state_to_odometry(state, (k + 1) * dt, "map", "navigator"))
 
 
 def main(args: list[str] | None = None) -> None:

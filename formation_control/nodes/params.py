@@ -62,6 +62,11 @@ class SimNodeParams:
         0.0,
         60.0,
     )
+    publish_tf: bool = spec(
+        True,
+        "Broadcast TF (map -> robot_<i>/odom on /tf_static; robot_<i>/odom -> "
+        "robot_<i>/base_link and map -> navigator on /tf), where tf2_msgs is installed",
+    )
 
     def __post_init__(self) -> None:
         check_executor(self.executor)

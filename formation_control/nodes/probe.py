@@ -12,16 +12,17 @@ import rclpy
 from geometry_msgs.msg import AccelStamped
 from nav_msgs.msg import Odometry
 from rclpy.qos import qos_profile_sensor_data
-from sensor_msgs.msg import LaserScan
-from visualization_msgs.msg import MarkerArray
+from sensor_msgs.msg import LaserScan, PointCloud2
 
 from formation_control.nodes.conversions import (
-    bearings_to_markers,
     ranges_to_scan,
+    stamp,
     stamp_ns,
     state_to_odometry,
+    to_cloud,
 )
 from formation_control.nodes.runner import RELIABLE, make_executor
+from formation_control.wire import bearings, relative
 from sim_world.beams import BeamGeometry
 from sim_world.params import WorldParams
 
@@ -43,8 +44,8 @@ class ControllerProbe:
         self.pubs = {
             "scan": n.create_publisher(LaserScan, f"{ns}/scan", qos_profile_sensor_data),
             "odom": n.create_publisher(Odometry, f"{ns}/odom", RELIABLE),
-            "relative": n.create_publisher(MarkerArray, f"{ns}/relative_agents", RELIABLE),
-            "bearings": n.create_publisher(MarkerArray, "/navigator/bearings", RELIABLE),
+            "relative": n.create_publisher(PointCloud2, f"{ns}/relative_agents", RELIABLE),
+            "bearings": n.create_publisher(PointCloud2, "/navigator/bearings", RELIABLE),
         }
         self.commands: list[tuple[float, AccelStamped]] = []  # (perf_counter at receipt, message)
         self.sent_s: dict[
@@ -76,11 +77,13 @@ class ControllerProbe:
         t = t_ns * 1e-9
         msgs = {
             "odom": state_to_odometry(np.zeros(5), t, "odom", self.frame),
-            "relative": bearings_to_markers(
-                np.array([0]), np.array([5.0]), np.array([0.0]), t, self.frame, "relative"
+            "relative": to_cloud(
+                relative.encode(np.array([0]), np.array([5.0]), np.array([0.0])),
+                stamp(t),
+                self.frame,
             ),
-            "bearings": bearings_to_markers(
-                np.array([1]), np.array([5.0]), np.array([math.pi]), t, "map", "bearings"
+            "bearings": to_cloud(
+                bearings.encode(np.array([1]), np.array([math.pi])), stamp(t), "map"
             ),
             "scan": ranges_to_scan(self.scan_m, self.geom, t, self.frame, 0.1),
         }

@@ -1,14 +1,16 @@
 """``sim_world``: owns the world (the same core as training) and publishes each robot's sensors.
 
 Per follower i under ``robot_<i>/``: ``scan`` (LaserScan, reliable: it matches sensor-data
-subscribers too), ``odom`` (Odometry), ``relative_agents`` (MarkerArray, one marker per other
-agent, id = agent index); ``/navigator/antenna`` (what agent 0's antenna array measures),
-``/world/markers``, ``/world/contacts`` (per follower: 0 free, bit 1 touching an obstacle,
-bit 2 another follower), ``/clock``, and after every step ``/sim_world/published``
-(diagnostic_msgs/DiagnosticArray: how many messages it has published on each topic, so a
-recording can count what it lost). Reads ``robot_<i>/cmd_accel`` (or ``cmd_vel``) and
-``/navigator/odom``. Lockstep: step k+1 starts when every command stamped t_k and the
-navigator's state for t_{k+1} arrived, or the deadline passed (counted as a miss).
+subscribers too), ``odom`` (Odometry in ``robot_<i>/odom``), ``relative_agents``
+(``formation_control.wire.relative``); ``/navigator/antenna`` (what agent 0's antenna array
+measures, ``wire.bearings``), ``/world/markers`` (obstacles, for display),
+``/world/contacts`` (``wire.contacts``), ``/clock``, TF (REP 105: ``map -> robot_<i>/odom``
+static, ``robot_<i>/odom -> robot_<i>/base_link`` and ``map -> navigator`` every step; the
+simulator's odometry does not drift, so ``robot_<i>/odom`` is ``map``), and after every step
+``/sim_world/published`` (diagnostic_msgs/DiagnosticArray: how many messages it has published
+on each topic, so a recording can count what it lost). Reads ``robot_<i>/cmd_accel`` (or
+``cmd_vel``) and ``/navigator/odom``. Lockstep: step k+1 starts when every command stamped t_k
+and the navigator's state for t_{k+1} arrived, or the deadline passed (counted as a miss).
 """
 
 from __future__ import annotations
@@ -21,33 +23,28 @@ from geometry_msgs.msg import AccelStamped, Twist
 from nav_msgs.msg import Odometry
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
-from sensor_msgs.msg import LaserScan
-from std_msgs.msg import Bool, UInt8MultiArray
+from sensor_msgs.msg import LaserScan, PointCloud2
+from std_msgs.msg import Bool
 from visualization_msgs.msg import Marker, MarkerArray
 
 from formation_control.nodes.conversions import (
-    bearings_to_markers,
     odometry_to_state,
     ranges_to_scan,
     stamp,
     stamp_ns,
     state_to_odometry,
+    to_cloud,
+    transform,
 )
 from formation_control.nodes.params import SimNodeParams
 from formation_control.nodes.ros_params import declare, refuse_unknown_overrides
 from formation_control.nodes.runner import LATCHED, RELIABLE, make_executor, run_node
+from formation_control.nodes.tf import TFBroadcaster
+from formation_control.wire import bearings, contacts, relative
 from sim_world.dynamics import braking_inputs
 from sim_world.metrics import CONTACT_OBSTACLE, CONTACT_PAIR
 from sim_world.params import WorldParams
 from sim_world.world import World
-
-
-def mark_out_of_range(markers: MarkerArray, valid: np.ndarray) -> MarkerArray:
-    """Agents not measured this step keep their marker (identity, stamp) with action DELETE."""
-    for mk, ok in zip(markers.markers, valid):
-        if not ok:
-            mk.action = Marker.DELETE
-    return markers
 
 
 class SimWorldNode(Node):
@@ -75,12 +72,17 @@ class SimWorldNode(Node):
             self.create_publisher(Odometry, f"robot_{i}/odom", RELIABLE) for i in range(F)
         ]
         self.pub_rel = [
-            self.create_publisher(MarkerArray, f"robot_{i}/relative_agents", RELIABLE)
+            self.create_publisher(PointCloud2, f"robot_{i}/relative_agents", RELIABLE)
             for i in range(F)
         ]
-        self.pub_antenna = self.create_publisher(MarkerArray, "/navigator/antenna", RELIABLE)
+        self.pub_antenna = self.create_publisher(PointCloud2, "/navigator/antenna", RELIABLE)
         self.pub_world = self.create_publisher(MarkerArray, "/world/markers", RELIABLE)
-        self.pub_contacts = self.create_publisher(UInt8MultiArray, "/world/contacts", RELIABLE)
+        self.pub_contacts = self.create_publisher(PointCloud2, "/world/contacts", RELIABLE)
+        self.tf = TFBroadcaster(self) if self.p.publish_tf else None
+        if self.tf is not None:
+            self.tf.send_static(
+                [transform(stamp(0.0), "map", f"robot_{i}/odom", 0.0, 0.0, 0.0) for i in range(F)]
+            )
         self.pub_published = self.create_publisher(
             DiagnosticArray, "/sim_world/published", RELIABLE
         )
@@ -203,7 +205,9 @@ class SimWorldNode(Node):
             self.world.obstacle_contact[0] * CONTACT_OBSTACLE
             + self.world.pair_contact[0] * CONTACT_PAIR
         )
-        self.send(self.pub_contacts, UInt8MultiArray(data=kinds.astype(np.uint8).tolist()))
+        rows = contacts.encode(self.world.state[0, :, :2], kinds.astype(np.uint8))
+        t_now = stamp(self.k * self.world_params.dt_s)
+        self.send(self.pub_contacts, to_cloud(rows, t_now, "map"))
         if self.k % 100 == 0:
             self.get_logger().info(f"step {self.k} done")
         if self.p.steps and self.k >= self.p.steps:
@@ -219,27 +223,29 @@ class SimWorldNode(Node):
         w, t = self.world, self.k * self.world_params.dt_s
         m = w.measure()
         self.send(self.pub_clock, Clock(clock=stamp(t)))
-        F = w.n_followers
+        F, t_msg = w.n_followers, stamp(t)
         ids = np.arange(F + 1)
         for i in range(F):
             self.send(
                 self.pub_odom[i],
-                state_to_odometry(w.state[0, i], t, "world", f"robot_{i}/base_link"),
+                state_to_odometry(w.state[0, i], t, f"robot_{i}/odom", f"robot_{i}/base_link"),
             )
-            others = ids != i + 1
-            rel = bearings_to_markers(
-                ids[others],
-                m.range_m[0, i, others],
-                m.bearing_rad[0, i, others],
-                t,
-                f"robot_{i}/base_link",
-                "relative",
+            seen = m.in_range[0, i]  # (F + 1,): in the connection zone, never itself
+            rows = relative.encode(ids[seen], m.range_m[0, i, seen], m.bearing_rad[0, i, seen])
+            self.send(self.pub_rel[i], to_cloud(rows, t_msg, f"robot_{i}/base_link"))
+        heard = m.broadcast_valid[0]
+        rows = bearings.encode(ids[1:][heard], m.broadcast_bearing_rad[0][heard])
+        self.send(self.pub_antenna, to_cloud(rows, t_msg, "map"))
+        if self.tf is not None:
+            self.tf.send(
+                [
+                    transform(
+                        t_msg, f"robot_{i}/odom", f"robot_{i}/base_link", *w.state[0, i, [0, 1, 3]]
+                    )
+                    for i in range(F)
+                ]
+                + [transform(t_msg, "map", "navigator", *w.nav_state[0, [0, 1, 3]])]
             )
-            self.send(self.pub_rel[i], mark_out_of_range(rel, m.in_range[0, i, others]))
-        ant = bearings_to_markers(
-            ids[1:], np.ones(F), m.broadcast_bearing_rad[0], t, "world", "antenna"
-        )
-        self.send(self.pub_antenna, mark_out_of_range(ant, m.broadcast_valid[0]))
         self.send(self.pub_world, self.world_markers(t))
         for i in range(F):
             self.send(
@@ -272,7 +278,7 @@ class SimWorldNode(Node):
         out = MarkerArray()
         for o, (c, r) in enumerate(zip(self.world.obs_centre_m[0], self.world.obs_radius_m[0])):
             mk = Marker()
-            mk.header.stamp, mk.header.frame_id, mk.ns, mk.id = stamp(t), "world", "obstacles", o
+            mk.header.stamp, mk.header.frame_id, mk.ns, mk.id = stamp(t), "map", "obstacles", o
             mk.type = Marker.CYLINDER
             mk.action = Marker.ADD if r > 0 else Marker.DELETE
             mk.pose.position.x, mk.pose.position.y = float(c[0]), float(c[1])

@@ -26,20 +26,21 @@ from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import Stores, get_typestore
 from rosgraph_msgs.msg import Clock
-from sensor_msgs.msg import LaserScan
-from std_msgs.msg import Bool, UInt8MultiArray
+from sensor_msgs.msg import LaserScan, PointCloud2
+from std_msgs.msg import Bool
 from visualization_msgs.msg import MarkerArray
 
 from formation_control.bag_repair import flush
 from formation_control.nodes.params import RecorderNodeParams
 from formation_control.nodes.ros_params import declare, refuse_unknown_overrides
 from formation_control.nodes.runner import LATCHED, make_executor, run_node
+from formation_control.nodes.tf import TF_QOS, TF_STATIC_QOS, tf_message_type
 
 RELIABLE = QoSProfile(depth=200, reliability=ReliabilityPolicy.RELIABLE)
 
 
-# Recorded but not waited for: a user's goal may never come.
-OPTIONAL_TOPICS = ("/navigator/goal",)
+# Recorded but not waited for: a user's goal may never come; TF is for display only.
+OPTIONAL_TOPICS = ("/navigator/goal", "/tf", "/tf_static")
 
 
 def trial_topics(n_followers: int) -> list[tuple[str, type, QoSProfile]]:
@@ -47,10 +48,10 @@ def trial_topics(n_followers: int) -> list[tuple[str, type, QoSProfile]]:
     topics = [
         ("/clock", Clock, RELIABLE),
         ("/navigator/odom", Odometry, RELIABLE),
-        ("/navigator/bearings", MarkerArray, RELIABLE),
-        ("/navigator/antenna", MarkerArray, RELIABLE),
+        ("/navigator/bearings", PointCloud2, RELIABLE),
+        ("/navigator/antenna", PointCloud2, RELIABLE),
         ("/navigator/goal", PoseStamped, RELIABLE),
-        ("/world/contacts", UInt8MultiArray, RELIABLE),
+        ("/world/contacts", PointCloud2, RELIABLE),
         ("/world/markers", MarkerArray, RELIABLE),
         ("/sim_world/published", DiagnosticArray, RELIABLE),
     ]
@@ -60,9 +61,12 @@ def trial_topics(n_followers: int) -> list[tuple[str, type, QoSProfile]]:
             (f"/robot_{i}/odom", Odometry, RELIABLE),
             (f"/robot_{i}/cmd_accel", AccelStamped, RELIABLE),
             (f"/robot_{i}/cmd_vel", Twist, RELIABLE),
-            (f"/robot_{i}/relative_agents", MarkerArray, RELIABLE),
+            (f"/robot_{i}/relative_agents", PointCloud2, RELIABLE),
             (f"/robot_{i}/cylinders", MarkerArray, RELIABLE),
         ]
+    tf = tf_message_type()
+    if tf is not None:  # recorded where tf2_msgs is installed
+        topics += [("/tf", tf, TF_QOS), ("/tf_static", tf, TF_STATIC_QOS)]
     return topics
 
 

@@ -10,6 +10,7 @@ import sys
 import time
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 rclpy = pytest.importorskip("rclpy")
@@ -17,7 +18,10 @@ rclpy = pytest.importorskip("rclpy")
 from rclpy.qos import QoSProfile, ReliabilityPolicy  # noqa: E402
 from rosbags.highlevel import AnyReader  # noqa: E402
 from rosbags.typesys import Stores, get_typestore  # noqa: E402
-from std_msgs.msg import UInt8MultiArray  # noqa: E402
+from sensor_msgs.msg import PointCloud2  # noqa: E402
+
+from formation_control.nodes.conversions import stamp, to_cloud  # noqa: E402
+from formation_control.wire import contacts  # noqa: E402
 
 BIN = Path(sys.executable).parent
 RATE_HZ = 50.0
@@ -43,7 +47,7 @@ def record(bag: Path, seconds: float, stop) -> tuple[list[float], int, str]:
     rclpy.init()
     node = rclpy.create_node("contacts_source")
     pub = node.create_publisher(
-        UInt8MultiArray,
+        PointCloud2,
         "/world/contacts",
         QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE),
     )
@@ -55,7 +59,8 @@ def record(bag: Path, seconds: float, stop) -> tuple[list[float], int, str]:
             rclpy.spin_once(node, timeout_sec=0.05)
         t_end = time.monotonic() + seconds
         while time.monotonic() < t_end:
-            pub.publish(UInt8MultiArray(data=[len(sent) % 256]))
+            rows = contacts.encode(np.zeros((1, 2)), np.array([len(sent) % 4], np.uint8))
+            pub.publish(to_cloud(rows, stamp(0.02 * len(sent)), "map"))
             sent.append(time.monotonic())
             rclpy.spin_once(node, timeout_sec=1.0 / RATE_HZ)
         time.sleep(0.3)

@@ -22,8 +22,7 @@ rclpy = pytest.importorskip("rclpy")
 from geometry_msgs.msg import AccelStamped, Twist  # noqa: E402
 from nav_msgs.msg import Odometry  # noqa: E402
 from rclpy.qos import QoSProfile, ReliabilityPolicy, qos_profile_sensor_data  # noqa: E402
-from sensor_msgs.msg import LaserScan  # noqa: E402
-from visualization_msgs.msg import Marker, MarkerArray  # noqa: E402
+from sensor_msgs.msg import LaserScan, PointCloud2, PointField  # noqa: E402
 
 from sim_world.beams import BeamGeometry  # noqa: E402
 from sim_world.lidar import cast_reference  # noqa: E402
@@ -43,17 +42,28 @@ def stamp(node, rng: np.random.Generator):
     return rclpy.time.Time(nanoseconds=t).to_msg()
 
 
-def marker(agent: int, range_m: float, bearing_rad: float, frame: str, t) -> Marker:
-    mk = Marker()
-    mk.header.stamp, mk.header.frame_id, mk.id = t, frame, agent
-    mk.type, mk.action = Marker.ARROW, Marker.ADD
-    mk.pose.position.x = range_m * math.cos(bearing_rad)
-    mk.pose.position.y = range_m * math.sin(bearing_rad)
-    mk.pose.orientation.z, mk.pose.orientation.w = (
-        math.sin(bearing_rad / 2),
-        math.cos(bearing_rad / 2),
-    )
-    return mk
+# docs/INTERFACES.md's measurement tables, written out here from the docs (not the package's
+# codecs): relative measurements and the navigator's bearings as PointCloud2 rows
+RELATIVE = [("x", "<f4"), ("y", "<f4"), ("z", "<f4"), ("agent", "<u4")]
+RELATIVE += [("range", "<f8"), ("bearing", "<f8")]
+BEARINGS = [("agent", "<u4"), ("bearing", "<f8")]
+DATATYPE = {"<f4": PointField.FLOAT32, "<f8": PointField.FLOAT64, "<u4": PointField.UINT32}
+
+
+def cloud(columns: list[tuple[str, str]], rows: list[tuple], frame: str, t) -> PointCloud2:
+    table = np.array(rows, dtype=np.dtype(columns))
+    msg = PointCloud2()
+    msg.header.stamp, msg.header.frame_id = t, frame
+    msg.height, msg.width = 1, len(table)
+    msg.fields = [
+        PointField(name=name, offset=table.dtype.fields[name][1], datatype=DATATYPE[kind], count=1)
+        for name, kind in columns
+    ]
+    msg.point_step = table.dtype.itemsize
+    msg.row_step = msg.point_step * len(table)
+    msg.is_dense = True
+    msg.data = table.tobytes()
+    return msg
 
 
 class StandInRobot:
@@ -75,8 +85,8 @@ class StandInRobot:
         self.pubs = {
             "scan": n.create_publisher(LaserScan, "scan", qos_profile_sensor_data),
             "odom": n.create_publisher(Odometry, "odom", RELIABLE),
-            "relative": n.create_publisher(MarkerArray, "relative_agents", RELIABLE),
-            "bearings": n.create_publisher(MarkerArray, "/navigator/bearings", RELIABLE),
+            "relative": n.create_publisher(PointCloud2, "relative_agents", RELIABLE),
+            "bearings": n.create_publisher(PointCloud2, "/navigator/bearings", RELIABLE),
         }
         self.commands: list[tuple[float, AccelStamped]] = []
         self.twists: list[tuple[float, Twist]] = []  # (receipt time, message)
@@ -140,13 +150,11 @@ class StandInRobot:
             return msg
         d = NAVIGATOR_M - self.pose[:2]
         if name == "relative":  # the navigator (agent 0), in this robot's frame
-            return MarkerArray(
-                markers=[
-                    marker(0, float(np.hypot(*d)), math.atan2(d[1], d[0]) - yaw, "base_link", t)
-                ]
-            )
+            r, b = float(np.hypot(*d)), math.atan2(d[1], d[0]) - yaw
+            row = (r * math.cos(b), r * math.sin(b), 0.0, 0, r, b)
+            return cloud(RELATIVE, [row], "base_link", t)
         # the broadcast: bearing of this follower (id 1) from the navigator, world frame
-        return MarkerArray(markers=[marker(1, 1.0, math.atan2(-d[1], -d[0]), "map", t)])
+        return cloud(BEARINGS, [(1, math.atan2(-d[1], -d[0]))], "map", t)
 
     def run(self, seconds: float) -> list[AccelStamped]:
         """The drivers at their rates (each period jittered by +/-20 %) for ``seconds``."""
@@ -260,24 +268,40 @@ def odom_with(path: str, value: float):
     return bad
 
 
-def marker_with(change):
-    def bad(msg: MarkerArray) -> MarkerArray:
-        change(msg.markers)
-        return msg
+def rows_with(change):
+    """The message rebuilt from its rows after ``change(rows)`` (a structured array)."""
+
+    def bad(msg: PointCloud2) -> PointCloud2:
+        columns = RELATIVE if len(msg.fields) == len(RELATIVE) else BEARINGS
+        rows = np.frombuffer(bytes(msg.data), dtype=np.dtype(columns)).copy()
+        rows = change(rows)
+        return cloud(columns, rows.tolist(), msg.header.frame_id, msg.header.stamp)
 
     return bad
 
 
-def _nan_x(markers):
-    markers[0].pose.position.x = math.nan
+def _nan_range(rows):
+    rows["range"][0] = math.nan
+    return rows
 
 
-def _no_agent(markers):
-    markers[0].id = 7
+def _no_agent(rows):
+    rows["agent"][0] = 7
+    return rows
 
 
-def _twice(markers):
-    markers.append(markers[0])
+def _twice(rows):
+    return np.concatenate([rows, rows])
+
+
+def _float32_range(msg: PointCloud2) -> PointCloud2:
+    msg.fields[4].datatype = PointField.FLOAT32
+    return msg
+
+
+def _short_data(msg: PointCloud2) -> PointCloud2:
+    msg.data = bytes(msg.data)[:-4]
+    return msg
 
 
 NAN, INF = math.nan, math.inf
@@ -315,20 +339,32 @@ HOSTILE = [
     ),
     (
         "bearings",
-        marker_with(_no_agent),
-        "/navigator/bearings: message dropped: marker id 7 is no agent (0..4)",
+        rows_with(_no_agent),
+        "/navigator/bearings: message dropped: agent 7 does not exist (1..4)",
         True,
     ),
     (
         "relative",
-        marker_with(_nan_x),
-        "relative_agents: message dropped: agent 0: x is nan",
+        rows_with(_nan_range),
+        "relative_agents: message dropped: agent 0: range nan m",
         False,
     ),
     (
         "relative",
-        marker_with(_twice),
-        "relative_agents: message dropped: agent 0 measured twice",
+        rows_with(_twice),
+        "relative_agents: message dropped: agent 0 appears twice",
+        False,
+    ),
+    (
+        "relative",
+        _float32_range,
+        "relative_agents: message dropped: field range: offset 16, datatype 7, count 1 where",
+        False,
+    ),
+    (
+        "relative",
+        _short_data,
+        "relative_agents: message dropped: 28 bytes of data for 1 points of 32",
         False,
     ),
 ]

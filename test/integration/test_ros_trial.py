@@ -4,9 +4,12 @@ offline simulator on the same world seed."""
 import json
 import os
 import re
+from pathlib import Path
 
 import numpy as np
 import pytest
+from rosbags.highlevel import AnyReader
+from rosbags.typesys import Stores, get_typestore
 
 from formation_control.bag_report import lost_messages, report, trial_arrays
 from formation_control.demo import run_trial
@@ -86,6 +89,41 @@ def test_ros_trial_matches_offline_simulator(trial):
     assert np.max(np.abs(fol - offline["followers_m"][1 : k + 1])) < 1e-4
     assert np.max(np.abs(nav - offline["navigator_m"][1 : k + 1])) < 1e-9
     assert np.array_equal(contacts != 0, offline["contact"])
+
+
+def transforms(bag: Path) -> dict[str, list]:
+    """topic -> [(stamp [ns], parent, child, x, y)] of every transform in /tf and /tf_static."""
+    out = {"/tf": [], "/tf_static": []}
+    with AnyReader([bag], default_typestore=get_typestore(Stores.ROS2_JAZZY)) as reader:
+        conns = [c for c in reader.connections if c.topic in out]
+        for conn, _, raw in reader.messages(connections=conns):
+            for tf in reader.deserialize(raw, conn.msgtype).transforms:
+                t = tf.header.stamp.sec * 10**9 + tf.header.stamp.nanosec
+                xy = (tf.transform.translation.x, tf.transform.translation.y)
+                out[conn.topic].append((t, tf.header.frame_id, tf.child_frame_id, *xy))
+    return out
+
+
+def test_tf_places_every_robot_and_the_navigator(trial):
+    """REP 105 frames for RViz: map -> robot_<i>/odom (static), robot_<i>/odom ->
+    robot_<i>/base_link and map -> navigator every step, at the poses the odometry gives."""
+    pytest.importorskip("tf2_msgs", reason="tf2_msgs not built (make's interfaces step)")
+    _, bag, (_, data) = trial
+    tf = transforms(bag)
+    static = {(p, c) for _, p, c, *_ in tf["/tf_static"]}
+    assert static == {("map", f"robot_{i}/odom") for i in range(FOLLOWERS)}
+    moving = {}
+    for t, parent, child, x, y in tf["/tf"]:
+        moving.setdefault((parent, child), {})[t] = (x, y)
+    pairs = {(f"robot_{i}/odom", f"robot_{i}/base_link") for i in range(FOLLOWERS)}
+    assert set(moving) == pairs | {("map", "navigator")}
+    # /tf is not waited for (display only): the first steps may come before it matched
+    assert all(len(v) >= STEPS - 5 for v in moving.values())
+    for t, (x, y) in moving[("robot_0/odom", "robot_0/base_link")].items():
+        assert (x, y) == data["followers"][t][0]
+    for t, (x, y) in moving[("map", "navigator")].items():
+        if t in data["navigator"]:
+            assert (x, y) == data["navigator"][t]
 
 
 def test_realtime_trial_is_paced_by_the_wall_clock(tmp_path):

@@ -8,7 +8,6 @@ import pytest
 
 from formation_control.nodes.checks import (
     ReasonThrottle,
-    measurement_problem,
     odometry_problem,
     scan_is_blind,
     scan_problem,
@@ -74,19 +73,6 @@ def test_odometry_problem():
     assert odometry_problem(odom(x=math.nan)) == "pose x is nan"
     assert odometry_problem(odom(qw=0.5)) == "orientation quaternion of norm 0.5"
     assert odometry_problem(odom(vx=math.inf)) == "twist x is inf"
-
-
-def markers(*ids, x=1.0):
-    pose = NS(position=NS(x=x, y=0.0), orientation=NS(z=0.0, w=1.0))
-    return NS(markers=[NS(id=i, pose=pose) for i in ids])
-
-
-def test_measurement_problem():
-    assert measurement_problem(markers(0, 2, 3), 5) is None
-    assert measurement_problem(markers(5), 5) == "marker id 5 is no agent (0..4)"
-    assert measurement_problem(markers(-1), 5) == "marker id -1 is no agent (0..4)"
-    assert measurement_problem(markers(1, 1), 5) == "agent 1 measured twice"
-    assert measurement_problem(markers(2, x=math.nan), 5) == "agent 2: x is nan"
 
 
 def test_reason_throttle_says_each_reason_once_per_period():

@@ -23,6 +23,9 @@ CORE = [
     "formation_control.policy.controller",
     "formation_control.methods",
     "formation_control.training.env",
+    "formation_control.wire.relative",
+    "formation_control.wire.bearings",
+    "formation_control.wire.contacts",
 ]
 
 

@@ -1,0 +1,46 @@
+"""``/navigator/antenna`` (what the navigator's antenna array measures) and
+``/navigator/bearings`` (the navigator's broadcast of it to the followers).
+
+A PointCloud2 in ``map``, stamped with the time of the measurement, one point per follower
+heard (an absent follower was not heard). Columns: ``agent`` (follower j - 1 is agent j) and
+``bearing`` [rad]: the bearing theta_0j of agent j from the navigator, measured in the axes of
+``map`` (REP 103: counter-clockwise from x). A bearing is no position, so the cloud has no
+``x, y, z`` and RViz shows nothing of it.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from formation_control.wire.cloud import WireError, agents_problem, unpack
+
+DTYPE = np.dtype([("agent", "<u4"), ("bearing", "<f8")])
+
+
+def encode(agent: np.ndarray, bearing_rad: np.ndarray) -> np.ndarray:
+    """Rows (N,) for followers heard, ``agent`` (N,) at ``bearing_rad`` (N,)."""
+    rows = np.zeros(len(agent), DTYPE)
+    rows["agent"], rows["bearing"] = agent, bearing_rad
+    return rows
+
+
+def decode(msg) -> tuple[np.ndarray, np.ndarray]:
+    """agent (N,) int64, bearing [rad] (N,) (WireError if the message is not this format)."""
+    rows = unpack(msg, DTYPE)
+    return rows["agent"].astype(np.int64), rows["bearing"].copy()
+
+
+def problem(msg, n_agents: int) -> str | None:
+    """Why a received message cannot be used, or None: not this format, an agent that is no
+    follower or appears twice, a bearing that is not finite."""
+    try:
+        agent, bearing_rad = decode(msg)
+    except WireError as err:
+        return str(err)
+    reason = agents_problem(agent, 1, n_agents - 1)
+    if reason:
+        return reason
+    for j, b in zip(agent, bearing_rad):
+        if not np.isfinite(b):
+            return f"agent {j}: bearing {b} rad"
+    return None

@@ -1,0 +1,59 @@
+"""``robot_<i>/relative_agents``: range/bearing measurements of the other agents.
+
+A PointCloud2 in the measuring robot's ``robot_<i>/base_link``, stamped with the time of the
+measurement, one point per agent measured (in the connection zone); an agent not in the cloud
+was not measured. Columns: ``agent`` (0 = the navigator, j = follower j - 1), ``range`` [m]
+and ``bearing`` [rad, REP 103: counter-clockwise from x forward] as measured (float64, so the
+simulator's trial gives the offline numbers exactly), and ``x, y, z`` (float32, m: range
+(cos, sin)(bearing), 0) so RViz shows the points where the robot sees its neighbours.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from formation_control.wire.cloud import WireError, agents_problem, unpack
+
+DTYPE = np.dtype(
+    [
+        ("x", "<f4"),
+        ("y", "<f4"),
+        ("z", "<f4"),
+        ("agent", "<u4"),
+        ("range", "<f8"),
+        ("bearing", "<f8"),
+    ]
+)
+
+
+def encode(agent: np.ndarray, range_m: np.ndarray, bearing_rad: np.ndarray) -> np.ndarray:
+    """Rows (N,) for agents ``agent`` (N,) at ``range_m`` (N,), ``bearing_rad`` (N,)."""
+    rows = np.zeros(len(agent), DTYPE)
+    rows["agent"], rows["range"], rows["bearing"] = agent, range_m, bearing_rad
+    rows["x"], rows["y"] = range_m * np.cos(bearing_rad), range_m * np.sin(bearing_rad)
+    return rows
+
+
+def decode(msg) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """agent (N,) int64, range [m] (N,), bearing [rad] (N,) of a message (WireError if it is
+    not this format)."""
+    rows = unpack(msg, DTYPE)
+    return rows["agent"].astype(np.int64), rows["range"].copy(), rows["bearing"].copy()
+
+
+def problem(msg, n_agents: int) -> str | None:
+    """Why a received message cannot be used, or None: not this format, an agent that does not
+    exist or appears twice, a range that is negative or not finite, a bearing not finite."""
+    try:
+        agent, range_m, bearing_rad = decode(msg)
+    except WireError as err:
+        return str(err)
+    reason = agents_problem(agent, 0, n_agents - 1)
+    if reason:
+        return reason
+    for j, r, b in zip(agent, range_m, bearing_rad):
+        if not (np.isfinite(r) and r >= 0.0):
+            return f"agent {j}: range {r} m"
+        if not np.isfinite(b):
+            return f"agent {j}: bearing {b} rad"
+    return None
