@@ -29,6 +29,7 @@ setup(
         (f"share/{PACKAGE}", ["package.xml"]),
         (f"share/{PACKAGE}/params", glob("params/*.yaml")),
         (f"share/{PACKAGE}/launch", glob("launch/*.launch.py")),
+        (f"share/{PACKAGE}/rviz", ["rviz/formation.rviz"]),
         *[  # the shipped policies (models/<cost>/), not the other seeds or earlier policies
             (f"share/{PACKAGE}/{d}", [f"{d}/actor.onnx", f"{d}/policy.json"])
             for d in sorted(glob("models/*"))

@@ -275,19 +275,31 @@ class SimWorldNode(Node):
         self.pub_published.publish(msg)
 
     def world_markers(self, t: float) -> MarkerArray:
+        """Obstacles (ns ``obstacles``, id = obstacle slot, DELETE = absent) and the followers'
+        formation slots (ns ``slots``, id = follower index) in ``map``, for display."""
         out = MarkerArray()
-        for o, (c, r) in enumerate(zip(self.world.obs_centre_m[0], self.world.obs_radius_m[0])):
-            mk = Marker()
-            mk.header.stamp, mk.header.frame_id, mk.ns, mk.id = stamp(t), "map", "obstacles", o
-            mk.type = Marker.CYLINDER
+        w = self.world
+        for o, (c, r) in enumerate(zip(w.obs_centre_m[0], w.obs_radius_m[0])):
+            mk = self._marker(t, "obstacles", o, Marker.CYLINDER, c, float(2 * r) or 0.01, 0.5)
             mk.action = Marker.ADD if r > 0 else Marker.DELETE
-            mk.pose.position.x, mk.pose.position.y = float(c[0]), float(c[1])
-            mk.pose.orientation.w = 1.0
-            mk.scale.x = mk.scale.y = float(2 * r) if r > 0 else 0.01
-            mk.scale.z = 0.5
             mk.color.a, mk.color.r, mk.color.g, mk.color.b = 0.8, 0.5, 0.5, 0.5
             out.markers.append(mk)
+        for i, slot in enumerate(w.nav_state[0, :2] + w.slots_m):
+            mk = self._marker(t, "slots", i, Marker.SPHERE, slot, 0.15, 0.15)
+            mk.color.a, mk.color.g, mk.color.b = 0.9, 0.8, 1.0
+            out.markers.append(mk)
         return out
+
+    @staticmethod
+    def _marker(t: float, ns: str, i: int, kind: int, xy: np.ndarray, size_m: float, h_m: float):
+        mk = Marker()
+        mk.header.stamp, mk.header.frame_id, mk.ns, mk.id = stamp(t), "map", ns, i
+        mk.type, mk.action = kind, Marker.ADD
+        mk.pose.position.x, mk.pose.position.y = float(xy[0]), float(xy[1])
+        mk.pose.orientation.w = 1.0
+        mk.scale.x = mk.scale.y = size_m
+        mk.scale.z = h_m
+        return mk
 
 
 def main(args: list[str] | None = None) -> None:

@@ -15,6 +15,7 @@ from formation_control.bag_report import lost_messages, report, trial_arrays
 from formation_control.demo import run_trial
 from formation_control.methods import controller_factory
 from formation_control.rollout import run_episodes
+from formation_control.rviz_config import frames as frames_broadcast
 from sim_world.metrics import METRIC_KEYS
 from sim_world.params import WorldParams
 
@@ -117,6 +118,8 @@ def test_tf_places_every_robot_and_the_navigator(trial):
         moving.setdefault((parent, child), {})[t] = (x, y)
     pairs = {(f"robot_{i}/odom", f"robot_{i}/base_link") for i in range(FOLLOWERS)}
     assert set(moving) == pairs | {("map", "navigator")}
+    frames = {f for pair in static | set(moving) for f in pair}
+    assert frames == set(frames_broadcast(FOLLOWERS))  # what rviz/formation.rviz shows
     # /tf is not waited for (display only): the first steps may come before it matched
     assert all(len(v) >= STEPS - 5 for v in moving.values())
     for t, (x, y) in moving[("robot_0/odom", "robot_0/base_link")].items():
