@@ -20,6 +20,7 @@ if TYPE_CHECKING:  # the controller node imports this module and must not load t
 
 CONTROLLERS = ("tracking", "apf-controller", "stream-controller")
 METHODS = CONTROLLERS + POLICY_METHODS
+RUNTIMES = ("onnx", "torch")  # what runs a policy's actor
 
 
 def is_model_dir(name: str) -> bool:
@@ -31,11 +32,18 @@ def is_method(name: str) -> bool:
 
 
 def controller_factory(
-    name: str, params: WorldParams, model_dir: str | Path | None = None, backend: str = "numba"
+    name: str,
+    params: WorldParams,
+    model_dir: str | Path | None = None,
+    backend: str = "numba",
+    runtime: str = "onnx",
 ) -> Callable[[FormationSetup], Controller]:
     """The factory of a named controller, ``factory(setup) -> controller``; a policy's model is
     loaded (and checked) here, once. ``backend`` of the stream avoidance: 'numba' for batches,
-    'python' for one robot (the node's default)."""
+    'python' for one robot (the node's default). ``runtime`` of a policy's actor: 'onnx' (ONNX
+    Runtime, actor.onnx) or 'torch' (the trainer's network, actor.pt; needs torch)."""
+    if runtime not in RUNTIMES:
+        raise ValueError(f"actor runtime must be one of {', '.join(RUNTIMES)}, got '{runtime}'")
     if name == "tracking":
         from formation_control.controllers.tracking import TrackingController
 
@@ -67,7 +75,12 @@ def controller_factory(
         from formation_control.policy.onnx_policy import OnnxPolicy
 
         path = model_dir or (shipped_model_dir(name) if name.startswith(POLICY_PREFIX) else name)
-        policy = OnnxPolicy(path, params.a_max_mps2, params.beta_max_radps2)
+        if runtime == "torch":
+            from formation_control.policy.torch_policy import TorchPolicy
+
+            policy = TorchPolicy(path, params.a_max_mps2, params.beta_max_radps2)
+        else:
+            policy = OnnxPolicy(path, params.a_max_mps2, params.beta_max_radps2)
         return lambda setup: PolicyController(
             Observer(params, setup, backend=backend, base=policy.base is not None), policy
         )

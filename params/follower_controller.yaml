@@ -9,6 +9,7 @@
     robot_index: 0
     controller: ddpg-stream
     model_dir: ""
+    actor_runtime: onnx
     avoidance_backend: python
     executor: events
     sync: timer

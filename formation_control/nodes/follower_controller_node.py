@@ -108,6 +108,7 @@ class FollowerControllerNode(Node):
             self.world_params,
             model_dir=p.model_dir or None,
             backend=p.avoidance_backend,
+            runtime=p.actor_runtime,
         )
         self.controller = factory(
             FormationSetup.one_robot(p.robot_index, formation, self.geom.angles_rad)
@@ -150,6 +151,7 @@ class FollowerControllerNode(Node):
             self.create_timer(0.1, self.watchdog)
         on_change(self, lambda: self.p, self._set_params)
         model = f" ({p.model_dir})" if p.model_dir else ""
+        model += " [torch actor]" if p.actor_runtime == "torch" else ""
         self.get_logger().info(
             f"robot {p.robot_index}: {p.controller}{model}, "
             f"slot {p.slot_angles_deg[p.robot_index]} deg, {p.sync}"

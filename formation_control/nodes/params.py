@@ -149,6 +149,11 @@ class ControllerNodeParams:
         "Model directory (policy.json + actor.onnx) for a ddpg-* controller; "
         "'' = the shipped model",
     )
+    actor_runtime: str = spec(
+        "onnx",
+        "What runs a ddpg-* controller's actor: 'onnx' (ONNX Runtime, actor.onnx) or 'torch' "
+        "(the trainer's network from actor.pt; needs torch)",
+    )
     avoidance_backend: str = spec(
         "python",
         "Stream avoidance: 'python' (fastest for one robot, ~105 MB RSS), 'numpy' "
@@ -213,7 +218,7 @@ class ControllerNodeParams:
 
     def __post_init__(self) -> None:
         from formation_control.avoidance.stream import BACKENDS
-        from formation_control.methods import METHODS
+        from formation_control.methods import METHODS, RUNTIMES
         from formation_control.policy.models import POLICY_METHODS
 
         if self.avoidance_backend not in BACKENDS:
@@ -237,4 +242,13 @@ class ControllerNodeParams:
             raise ValueError(
                 f"model_dir is for a ddpg-* controller; controller '{self.controller}' has no "
                 "model"
+            )
+        if self.actor_runtime not in RUNTIMES:
+            raise ValueError(
+                f"actor_runtime must be one of {', '.join(RUNTIMES)}, got '{self.actor_runtime}'"
+            )
+        if self.actor_runtime != "onnx" and self.controller not in POLICY_METHODS:
+            raise ValueError(
+                f"actor_runtime is for a ddpg-* controller; controller '{self.controller}' has "
+                "no actor"
             )

@@ -18,6 +18,7 @@ from formation_control.policy.onnx_policy import (
     OnnxPolicy,
     actor_metadata,
 )
+from formation_control.policy.torch_policy import TORCH_FILE
 from formation_control.training.networks import Actor, ScaledActor
 from sim_world.params import WorldParams
 
@@ -68,6 +69,21 @@ def stamp_actor(path: Path, actor: Actor) -> None:
     onnx.save(model, str(path))
 
 
+def save_torch_actor(path: Path, actor: Actor, width: int) -> None:
+    """The actor's weights and what rebuilds it, for ``TorchPolicy``."""
+    hidden = [m.out_features for m in actor.net if isinstance(m, torch.nn.Linear)][:-1]
+    torch.save(
+        {
+            "state_dict": actor.state_dict(),
+            "obs_width": width,
+            "hidden": hidden,
+            "head": actor.head,
+            "residual_scale": actor.residual_scale,
+        },
+        path,
+    )
+
+
 def export_policy(
     actor: Actor,
     world: WorldParams,
@@ -76,8 +92,8 @@ def export_policy(
     command: str,
     rng: np.random.Generator,
 ) -> float:
-    """Write actor.onnx and policy.json to ``out_dir``; return max |ONNX - torch| over random
-    observations."""
+    """Write actor.onnx, policy.json and actor.pt (the same actor for the torch runtime) to
+    ``out_dir``; return max |ONNX - torch| over random observations."""
     out_dir.mkdir(parents=True, exist_ok=True)
     scaled = ScaledActor(actor, world.a_max_mps2, world.beta_max_radps2).eval()
     width = obs_width(N_NEIGHBOURS, actor.residual_scale > 0.0)
@@ -93,6 +109,7 @@ def export_policy(
         verbose=False,
     )
     stamp_actor(out_dir / MODEL_FILE, actor)
+    save_torch_actor(out_dir / TORCH_FILE, actor, width)
     config = policy_config(actor, world, training, command)
     (out_dir / CONFIG_FILE).write_text(json.dumps(config, indent=2) + "\n")
     obs = rng.normal(0.0, 2.0, size=(256, width)).astype(np.float32)

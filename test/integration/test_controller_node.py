@@ -50,6 +50,12 @@ def start_exit(*params: str) -> subprocess.CompletedProcess:
             ("-p", "controller:=ddpg-stream", "-p", "a_max_mps2:=0.5"),
             "model trained for a_max_mps2",
         ),
+        (
+            ("-p", "controller:=tracking", "-p", "actor_runtime:=torch"),
+            "actor_runtime is for a ddpg-* controller",
+        ),
+        (("-p", "actor_runtime:=torch"), "no torch actor at"),  # the shipped: ONNX only
+        (("-p", "actor_runtime:=tensorrt"), "actor_runtime must be one of onnx, torch"),
     ],
 )
 def test_bad_start_exits_with_one_line_reason(params, reason):
@@ -144,6 +150,49 @@ def test_zero_command_while_inputs_are_stale_and_resume(executor):
         out, _ = proc.communicate(timeout=20)
     assert proc.returncode == 0, out
     assert "stopping: odom (" in out and "inputs back: controlling" in out
+
+
+def commands_of(runtime: str, model: Path) -> np.ndarray:
+    """[a, beta] of the commands a node with ``actor_runtime`` computes from the probe's (fixed)
+    inputs over 2 s."""
+    proc = subprocess.Popen(
+        [*NODE, "-r", "__ns:=/robot_0", "-p", "sync:=lockstep", "-p", f"model_dir:={model}"]
+        + ["-p", f"actor_runtime:={runtime}"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
+    )
+    rclpy.init()
+    probe = ControllerProbe()
+    try:
+        probe.wait_matched()
+        drive = [m for m in probe.run(2.0) if computed_by(probe)(m)]
+    finally:
+        probe.close()
+        rclpy.try_shutdown()
+        proc.send_signal(signal.SIGINT)
+        out, _ = proc.communicate(timeout=20)
+    assert proc.returncode == 0, out
+    assert ("[torch actor]" in out) == (runtime == "torch"), out
+    return np.array([[m.accel.linear.x, m.accel.angular.z] for m in drive])
+
+
+def test_torch_actor_commands_what_the_onnx_actor_does(tmp_path):
+    """``actor_runtime: torch`` runs the trainer's network from actor.pt: the same commands as
+    the ONNX actor of the same export (a residual that moves the base's action)."""
+    torch = pytest.importorskip("torch")
+    from formation_control.avoidance.observation import obs_width
+    from formation_control.training.export import export_policy
+    from formation_control.training.networks import Actor
+
+    torch.manual_seed(5)
+    actor = Actor(obs_width(3, base=True), (64, 128, 128), "tanh", residual_scale=0.5)
+    torch.nn.init.normal_(actor.net[-1].weight, std=0.2)
+    export_policy(actor, WorldParams(), tmp_path, {}, "test", np.random.default_rng(0))
+    onnx_cmds, torch_cmds = commands_of("onnx", tmp_path), commands_of("torch", tmp_path)
+    assert len(onnx_cmds) >= 10 and len(torch_cmds) >= 10
+    assert np.allclose(onnx_cmds, onnx_cmds[0]) and np.allclose(torch_cmds, torch_cmds[0])
+    assert np.allclose(onnx_cmds[0], torch_cmds[0], atol=1e-5), (onnx_cmds[0], torch_cmds[0])
 
 
 @pytest.mark.parametrize("when", ["starting", "running"])

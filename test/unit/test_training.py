@@ -13,6 +13,7 @@ import torch
 from formation_control.avoidance.observation import obs_width
 from formation_control.methods import controller_factory
 from formation_control.policy.onnx_policy import ModelError, OnnxPolicy
+from formation_control.policy.torch_policy import TorchPolicy
 from formation_control.profiles import DENSITIES, NOISE_PROFILES
 from formation_control.rollout import run_episodes
 from formation_control.training.buffer import ReplayBuffer
@@ -52,9 +53,56 @@ def test_onnx_runtime_equals_torch(tmp_path, head):
     assert np.all(np.abs(out[:, 1]) <= WorldParams().beta_max_radps2 + 1e-6)
 
 
+@pytest.mark.parametrize(("head", "residual_scale"), [("softmax", 0.0), ("tanh", 0.5)])
+def test_torch_runtime_equals_onnx_runtime(tmp_path, head, residual_scale):
+    """actor.pt (the torch runtime's) is the actor of actor.onnx: same actions, same runs."""
+    torch.manual_seed(4)
+    width = RESIDUAL_WIDTH if residual_scale else WIDTH
+    actor = Actor(width, (64, 128, 128), head, residual_scale=residual_scale)
+    torch.nn.init.normal_(actor.net[-1].weight, std=0.1)  # a residual that does something
+    export_policy(actor, WorldParams(), tmp_path, {}, "test", np.random.default_rng(0))
+    limits = WorldParams().a_max_mps2, WorldParams().beta_max_radps2
+    obs = np.random.default_rng(1).normal(0, 3, (200, width)).astype(np.float32)
+    ours, ref = TorchPolicy(tmp_path, *limits)(obs), OnnxPolicy(tmp_path, *limits)(obs)
+    assert np.max(np.abs(ref)) > 0.1 and np.allclose(ours, ref, atol=1e-5)
+    params = WorldParams(noise_scale=0.0, lidar_noise_std_m=0.0)
+    runs = [
+        run_episodes(params, controller_factory(str(tmp_path), params, runtime=r), [3], 100)[0]
+        for r in ("onnx", "torch")
+    ]
+    assert runs[0].result() == pytest.approx(runs[1].result(), rel=1e-3, abs=1e-6)
+
+
+def test_torch_runtime_refuses_what_it_cannot_run(tmp_path):
+    limits = WorldParams().a_max_mps2, WorldParams().beta_max_radps2
+    with pytest.raises(ModelError, match="no torch actor at .*use actor_runtime 'onnx'"):
+        controller_factory("ddpg-stream", WorldParams(), runtime="torch")  # shipped: ONNX only
+    export_policy(
+        Actor(WIDTH, (8,), "tanh"), WorldParams(), tmp_path, {}, "test", np.random.default_rng(0)
+    )
+    config = json.loads((tmp_path / "policy.json").read_text())
+    config["action"]["head"] = "softmax"
+    (tmp_path / "policy.json").write_text(json.dumps(config))
+    with pytest.raises(ModelError, match="holds a tanh actor .* says softmax"):
+        TorchPolicy(tmp_path, *limits)
+    (tmp_path / "actor.pt").write_bytes(b"not a checkpoint")
+    with pytest.raises(ModelError, match="cannot load"):
+        TorchPolicy(tmp_path, *limits)
+    with pytest.raises(ValueError, match="actor runtime must be one of onnx, torch"):
+        controller_factory("ddpg-stream", WorldParams(), runtime="tensorrt")
+
+
 def test_smoke_training_writes_every_artifact(tmp_path):
     summary = train(TINY, tmp_path, progress=False, command="pytest smoke")
-    for name in ("log.csv", "checkpoint.pt", "actor.onnx", "policy.json", "config.json"):
+    artifacts = (
+        "log.csv",
+        "checkpoint.pt",
+        "actor.onnx",
+        "actor.pt",
+        "policy.json",
+        "config.json",
+    )
+    for name in artifacts:
         assert (tmp_path / name).is_file(), name
     rows = list(csv.DictReader(open(tmp_path / "log.csv")))
     assert len(rows) == 3 and int(rows[-1]["updates"]) == summary["updates"] == 100
