@@ -2,7 +2,7 @@
 <?xml-model href="http://download.ros.org/schema/package_format3.xsd" schematypens="http://www.w3.org/2001/XMLSchema"?>
 <package format="3">
   <name>formation_control</name>
-  <version>0.1.0</version>
+  <version>0.2.0</version>
   <description>Distributed multi-robot formation control with stream-based collision avoidance from lidar (DDPG policies, ONNX Runtime deployment).</description>
   <maintainer email="dev@formation-control.local">formation_control developers</maintainer>
   <license>Apache-2.0</license>

@@ -14,7 +14,7 @@ PACKAGE = "formation_control"
 
 setup(
     name=PACKAGE,
-    version="0.1.0",
+    version="0.2.0",
     packages=[
         PACKAGE,
         f"{PACKAGE}.controllers",

@@ -92,8 +92,9 @@ def read_trial(bag: Path) -> dict:
                         ]
                 elif conn.topic == "/navigator/odom":
                     navigator[_stamp(msg)] = (msg.pose.pose.position.x, msg.pose.pose.position.y)
-                elif conn.topic == "/world/contacts":
-                    contacts.append(wire_contacts.decode(msg).tolist())
+                elif conn.topic == "/world/contacts":  # UInt8MultiArray in bags before 0.2
+                    old = conn.msgtype == "std_msgs/msg/UInt8MultiArray"
+                    contacts.append(list(msg.data) if old else wire_contacts.decode(msg).tolist())
                 else:
                     i, q = _robot(conn.topic), msg.pose.pose.orientation
                     followers[_stamp(msg)][i] = (

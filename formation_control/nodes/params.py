@@ -109,7 +109,8 @@ class NavigatorNodeParams:
     )
     goals_xy_m: tuple = spec(
         [],
-        "Fixed goals [x0, y0, x1, y1, ...] in the world frame [m]; empty = random from the seed",
+        "Fixed goals [x0, y0, x1, y1, ...] in map (the world frame) [m]; empty = random from "
+        "the seed",
     )
 
 
