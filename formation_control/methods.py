@@ -76,7 +76,7 @@ def controller_factory(
 
         path = model_dir or (shipped_model_dir(name) if name.startswith(POLICY_PREFIX) else name)
         if runtime == "torch":
-            from formation_control.policy.torch_policy import TorchPolicy
+            from formation_control.training.torch_policy import TorchPolicy
 
             policy = TorchPolicy(path, params.a_max_mps2, params.beta_max_radps2)
         else:

@@ -18,8 +18,8 @@ from formation_control.policy.onnx_policy import (
     OnnxPolicy,
     actor_metadata,
 )
-from formation_control.policy.torch_policy import TORCH_FILE
 from formation_control.training.networks import Actor, ScaledActor
+from formation_control.training.torch_policy import TORCH_FILE
 from sim_world.params import WorldParams
 
 

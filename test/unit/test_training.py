@@ -13,7 +13,6 @@ import torch
 from formation_control.avoidance.observation import obs_width
 from formation_control.methods import controller_factory
 from formation_control.policy.onnx_policy import ModelError, OnnxPolicy
-from formation_control.policy.torch_policy import TorchPolicy
 from formation_control.profiles import DENSITIES, NOISE_PROFILES
 from formation_control.rollout import run_episodes
 from formation_control.training.buffer import ReplayBuffer
@@ -21,6 +20,7 @@ from formation_control.training.config import DDPGConfig, EnvParams, recipe
 from formation_control.training.env import FormationVecEnv, train_world_seeds
 from formation_control.training.export import export_policy
 from formation_control.training.networks import Actor
+from formation_control.training.torch_policy import TorchPolicy
 from formation_control.training.train import train
 from sim_world.dynamics import ALPHA, wrap_angle
 from sim_world.params import WorldParams
