@@ -183,11 +183,19 @@ def cmd_train(args: argparse.Namespace) -> int:
     from formation_control.training.train import train
 
     out = Path(args.out)
-    if out.exists() and any(out.iterdir()) and not args.overwrite:
-        raise ValueError(f"{out} is not empty (pass --overwrite to replace its run)")
+    if args.resume and args.overwrite:
+        raise ValueError("--resume continues the run in --out, --overwrite replaces it: pick one")
+    if out.exists() and any(out.iterdir()) and not (args.overwrite or args.resume):
+        raise ValueError(
+            f"{out} is not empty (pass --overwrite to replace its run, or --resume to continue it)"
+        )
     cfg = train_config(args)
     summary = train(
-        cfg, out, world_params(args.params), command=" ".join(["formation-control", *sys.argv[1:]])
+        cfg,
+        out,
+        world_params(args.params),
+        command=" ".join(["formation-control", *sys.argv[1:]]),
+        resume=args.resume,
     )
     print(
         json.dumps(
@@ -197,7 +205,7 @@ def cmd_train(args: argparse.Namespace) -> int:
             }
         )
     )
-    print(f"wrote {out}/log.csv, checkpoint.pt, actor.onnx, policy.json, config.json")
+    print(f"wrote {out}/log.csv, checkpoint.pt, actor.onnx, actor.pt, policy.json, config.json")
     return 0
 
 
@@ -521,7 +529,8 @@ def build_parser() -> argparse.ArgumentParser:
     tr.add_argument(
         "--out",
         required=True,
-        help="run directory: log.csv, checkpoint.pt, actor.onnx, policy.json, config.json",
+        help="run directory: log.csv, checkpoint.pt, actor.onnx, actor.pt, policy.json, "
+        "config.json",
     )
     tr.add_argument(
         "--recipe",
@@ -537,6 +546,12 @@ def build_parser() -> argparse.ArgumentParser:
     )
     tr.add_argument(
         "--overwrite", action="store_true", help="replace the run in a non-empty --out"
+    )
+    tr.add_argument(
+        "--resume",
+        action="store_true",
+        help="continue the interrupted run in --out from its last checkpoint (give the options "
+        "it was started with: they must match its config.json)",
     )
     add_spec_options(
         tr,

@@ -5,7 +5,8 @@ evaluated on held-out worlds and a summary table.
 Each run is the ``train`` command itself, in its own directory ``<out>/<run name>`` with the
 usual files, so a sweep's run is the same as one started by hand. A run is finished when its
 ``sweep.json`` exists (written after ``train`` exited 0); running the same sweep again skips
-finished runs and starts the others afresh. On a cluster, ``--out`` must be a directory every
+finished runs, continues interrupted ones from their last checkpoint (``train --resume``) and
+starts the others afresh. On a cluster, ``--out`` must be a directory every
 node sees (a shared filesystem).
 """
 
@@ -33,16 +34,16 @@ class Run:
     seed: int
     options: tuple[tuple[str, str], ...]  # (train option without --, value)
 
-    def train_args(self, out: Path) -> list[str]:
-        """The ``formation-control train`` arguments of this run; ``true``/``false`` give a
-        boolean option's ``--name`` / ``--no-name``."""
+    def train_args(self, out: Path, resume: bool = False) -> list[str]:
+        """The ``formation-control train`` arguments of this run (``resume``: continue it from
+        its checkpoint); ``true``/``false`` give a boolean option's ``--name`` / ``--no-name``."""
         args = ["train", "--cost", self.cost, "--seed", str(self.seed)]
         for key, value in self.options:
             if value.lower() in ("true", "false"):
                 args.append(f"--{key}" if value.lower() == "true" else f"--no-{key}")
             else:
                 args += [f"--{key}", *value.split()]
-        return [*args, "--out", str(out / self.name), "--overwrite"]
+        return [*args, "--out", str(out / self.name), "--resume" if resume else "--overwrite"]
 
     def command(self, out: Path) -> str:
         return " ".join(["formation-control", *self.train_args(out)])
@@ -106,17 +107,18 @@ def check_runs(runs: list[Run], out: Path) -> None:
             )
 
 
-def train_run(args: list[str], out_dir: str) -> dict:
+def train_run(args: list[str], out_dir: str, command: str) -> dict:
     """One run as a subprocess (the train command, its output as a log in the run directory);
-    writes ``sweep.json`` when it succeeds. Returns what it wrote, or the failure."""
+    writes ``sweep.json`` (with the run's ``command``) when it succeeds. Returns what it wrote,
+    or the failure."""
     run_dir = Path(out_dir)
     run_dir.mkdir(parents=True, exist_ok=True)
-    command = [sys.executable, "-m", "formation_control.cli", *args]
+    command_text, command = command, [sys.executable, "-m", "formation_control.cli", *args]
     t0 = time.perf_counter()
-    with open(run_dir / "train.log", "w") as log:
+    with open(run_dir / "train.log", "a") as log:  # a resumed run's log goes on
         rc = subprocess.call(command, stdout=log, stderr=subprocess.STDOUT)
     result = {
-        "command": " ".join(["formation-control", *args]),  # = Run.command
+        "command": command_text,
         "wall_s": round(time.perf_counter() - t0, 1),
         "returncode": rc,
     }
@@ -136,6 +138,11 @@ def evaluate_run(
     return evaluate_method(world_params(params), run_dir, proto)[0]
 
 
+def resumable(run_dir: Path) -> bool:
+    """An interrupted run with a checkpoint to continue from (``train --resume``)."""
+    return (run_dir / "checkpoint.pt").is_file() and (run_dir / "replay.npz").is_file()
+
+
 def run_sweep(
     runs: list[Run],
     out: Path,
@@ -153,6 +160,9 @@ def run_sweep(
     skipped = len(runs) - len(todo)
     if skipped:
         print(f"{skipped} of {len(runs)} runs finished before: skipped")
+    resumed = {r.name for r in todo if resumable(out / r.name)}
+    if resumed:
+        print(f"{len(resumed)} interrupted runs continue from their checkpoints")
     ray.init(
         address=address,
         num_cpus=None if address else cpus,
@@ -162,7 +172,12 @@ def run_sweep(
     )
     try:
         train_task = ray.remote(num_cpus=1)(train_run)
-        pending = {train_task.remote(r.train_args(out), str(out / r.name)): r.name for r in todo}
+        pending = {
+            train_task.remote(
+                r.train_args(out, resume=r.name in resumed), str(out / r.name), r.command(out)
+            ): r.name
+            for r in todo
+        }
         failed = {}
         desc = f"training ({skipped} finished before)" if skipped else "training"
         with tqdm(total=len(todo), desc=desc, unit="run", disable=None) as bar:

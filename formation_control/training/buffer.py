@@ -1,7 +1,11 @@
 """Preallocated replay buffer (as Stable-Baselines3's): a ring of numpy arrays, one row per
-follower transition, sampled uniformly with the trainer's seeded Generator."""
+follower transition, sampled uniformly with the trainer's seeded Generator; saved with the
+checkpoints of a run that may be resumed."""
 
 from __future__ import annotations
+
+import os
+from pathlib import Path
 
 import numpy as np
 
@@ -47,3 +51,29 @@ class ReplayBuffer:
             self.next_obs[idx],
             self.terminated[idx],
         )
+
+    def save(self, path: Path) -> None:
+        """The filled rows and the ring's position, uncompressed (``.npz``), atomically."""
+        n = len(self)
+        tmp = path.with_name(path.name + ".tmp.npz")
+        np.savez(
+            tmp,
+            obs=self.obs[:n],
+            next_obs=self.next_obs[:n],
+            action=self.action[:n],
+            reward=self.reward[:n],
+            terminated=self.terminated[:n],
+            pos=self.pos,
+            full=self.full,
+        )
+        os.replace(tmp, path)
+
+    def load(self, path: Path) -> None:
+        """Refill from ``save``'s file (same capacity and widths)."""
+        with np.load(path) as saved:
+            n = len(saved["obs"])
+            if n > self.capacity or saved["obs"].shape[1:] != self.obs.shape[1:]:
+                raise ValueError(f"{path}: {saved['obs'].shape} rows do not fit this buffer")
+            for name in ("obs", "next_obs", "action", "reward", "terminated"):
+                getattr(self, name)[:n] = saved[name]
+            self.pos, self.full = int(saved["pos"]), bool(saved["full"])

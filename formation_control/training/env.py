@@ -71,12 +71,26 @@ class FormationVecEnv:
         self.obs_width = obs_width(N_NEIGHBOURS, env.base)
         self.episode = -1
         self._jitter_rng = np.random.default_rng([seed, 7])
+        self._jitter_before = self._jitter_rng.bit_generator.state  # at the last reset
         self.profile = ("", "")  # the episode's (noise, density), when randomised
         self.world: World | None = None
         self._worlds: dict[WorldParams, World] = {}  # one per profile, reset in place
         self.observer: Observer | None = None
 
+    def reset_state(self) -> dict:
+        """What replays the last reset exactly (``replay_reset``): the episode before it and
+        the start-jitter stream as it was then. Everything else a reset draws is a function
+        of the seed and the episode."""
+        return {"episode": self.episode - 1, "jitter": self._jitter_before}
+
+    def replay_reset(self, state: dict) -> np.ndarray:
+        """The reset ``state`` describes, again: the same worlds and observation."""
+        self.episode = state["episode"]
+        self._jitter_rng.bit_generator.state = state["jitter"]
+        return self.reset()
+
     def reset(self) -> np.ndarray:
+        self._jitter_before = self._jitter_rng.bit_generator.state
         self.episode += 1
         seeds = (
             range(VALIDATION_SEED0, VALIDATION_SEED0 + self.n_worlds)

@@ -7,9 +7,10 @@ bootstraps through it), then ``updates_per_step`` critic + actor updates and a P
 of both targets. Every ``val_every_episodes`` the actor runs without noise on fixed validation
 worlds (never the evaluation's); the actor with the best validation score (``validation_row``)
 is the one exported (as Stable-Baselines3's EvalCallback keeps its best model): DDPG's last
-actor is often not its best. Writes log.csv (one row per episode), checkpoint.pt (the last
-networks and optimisers, to inspect; nothing resumes from it), actor.onnx and policy.json (the
-selected actor) and config.json.
+actor is often not its best. Writes log.csv (one row per episode), checkpoint.pt (with
+replay.npz while the run is unfinished: ``checkpoint``), actor.onnx, actor.pt and policy.json
+(the selected actor) and config.json. ``resume`` continues an interrupted run from its last
+checkpoint exactly as it would have gone on (same transitions, updates and losses).
 """
 
 from __future__ import annotations
@@ -18,7 +19,7 @@ import copy
 import csv
 import json
 import time
-from dataclasses import replace
+from dataclasses import asdict, replace
 from pathlib import Path
 
 import numba
@@ -28,6 +29,7 @@ from torch import nn
 from tqdm import tqdm
 
 from formation_control.profiles import cell_params
+from formation_control.training import checkpoint
 from formation_control.training.buffer import ReplayBuffer
 from formation_control.training.config import DDPGConfig
 from formation_control.training.env import FormationVecEnv
@@ -163,14 +165,27 @@ def validation_row(
     }
 
 
+def keep_log_rows(path: Path, last_episode: int) -> None:
+    """Drop the log rows after ``last_episode`` (written after the checkpoint a run resumes
+    from: the resumed run writes them again)."""
+    with open(path, newline="") as f:
+        rows = [r for r in csv.DictReader(f) if int(r["episode"]) <= last_episode]
+    with open(path, "w", newline="") as f:
+        log = csv.DictWriter(f, LOG_FIELDS)
+        log.writeheader()
+        log.writerows(rows)
+
+
 def train(
     cfg: DDPGConfig,
     out: Path,
     world: WorldParams | None = None,
     command: str = "",
     progress: bool = True,
+    resume: bool = False,
 ) -> dict:
-    """Train, export and return a summary {wall_s, updates, export_max_abs_diff, ...}."""
+    """Train (or, with ``resume``, continue the unfinished run in ``out``), export and return a
+    summary {wall_s, updates, export_max_abs_diff, ...}."""
     world = world or WorldParams()
     out.mkdir(parents=True, exist_ok=True)
     torch.set_num_threads(cfg.threads)
@@ -179,9 +194,10 @@ def train(
     rng = np.random.default_rng(
         [cfg.seed, 1]
     )  # exploration noise, random warm-up actions, minibatches
-    (out / "config.json").write_text(
-        json.dumps({"ddpg": cfg.to_dict(), "command": command}, indent=2) + "\n"
-    )
+    run_config = {"ddpg": cfg.to_dict(), "world": asdict(world), "command": command}
+    saved = checkpoint.load(out, json.loads(json.dumps(run_config))) if resume else None
+    if saved is None:
+        (out / "config.json").write_text(json.dumps(run_config, indent=2) + "\n")
 
     env = FormationVecEnv(world, cfg.env, cfg.seed)
     width, shape = env.obs_width, (env.n_worlds, env.n_followers, 2)
@@ -194,27 +210,69 @@ def train(
     opt_c = torch.optim.Adam(critic.parameters(), lr=cfg.critic_lr)
     buffer = ReplayBuffer(cfg.buffer_size, width, 2)
     limits = np.array([world.a_max_mps2, world.beta_max_radps2])
-
-    t0 = time.perf_counter()
-    updates, episode = 0, 0
-    best = {
-        "val_score": -np.inf,
-        "val_reward": None,
-        "episode": 0,
-        "actor": copy.deepcopy(actor.state_dict()),
+    modules = {
+        "actor": actor,
+        "critic": critic,
+        "actor_target": actor_t,
+        "critic_target": critic_t,
+        "actor_opt": opt_a,
+        "critic_opt": opt_c,
     }
-    reference = validate(
-        cfg, actor, world
-    )  # the actor before training: the selection score's unit
-    with open(out / "log.csv", "w", newline="") as log_file:
-        log = csv.DictWriter(log_file, LOG_FIELDS)
-        log.writeheader()
+
+    def state(env_steps: int, finished: bool) -> dict:
+        """What ``resume`` needs, after ``env_steps`` vector steps (at an episode boundary)."""
+        return {
+            **{name: m.state_dict() for name, m in modules.items()},
+            "env_steps": env_steps,
+            "updates": updates,
+            "episode": episode,
+            "wall_s": time.perf_counter() - t0,
+            "rng": json.dumps(rng.bit_generator.state),
+            "torch_rng": torch.get_rng_state(),
+            "env": json.dumps(env.reset_state()),
+            "best": best,
+            "reference": json.dumps(reference),
+            "finished": finished,
+        }
+
+    if saved is None:
+        start, updates, episode, wall_before_s = 0, 0, 0, 0.0
+        best = {
+            "val_score": -np.inf,
+            "val_reward": None,
+            "episode": 0,
+            "actor": copy.deepcopy(actor.state_dict()),
+        }
+        reference = validate(
+            cfg, actor, world
+        )  # the actor before training: the selection score's unit
         obs = env.reset()  # (W, F, D)
+    else:
+        for name, m in modules.items():
+            m.load_state_dict(saved[name])
+        start, updates, episode = saved["env_steps"], saved["updates"], saved["episode"]
+        wall_before_s, best = saved["wall_s"], saved["best"]
+        rng.bit_generator.state = json.loads(saved["rng"])
+        torch.set_rng_state(saved["torch_rng"])
+        reference = json.loads(saved["reference"])
+        buffer.load(out / checkpoint.REPLAY)
+        stored = start * env.n_worlds * env.n_followers
+        if buffer.pos != stored % cfg.buffer_size or len(buffer) != min(stored, cfg.buffer_size):
+            raise ValueError(f"{out}: {checkpoint.REPLAY} does not belong to its checkpoint")
+        obs = env.replay_reset(json.loads(saved["env"]))
+        keep_log_rows(out / "log.csv", episode)
+    t0 = time.perf_counter() - wall_before_s
+    with open(out / "log.csv", "a" if saved else "w", newline="") as log_file:
+        log = csv.DictWriter(log_file, LOG_FIELDS)
+        if saved is None:
+            log.writeheader()
         ep = episode_stats(env)
         bar = tqdm(
-            range(cfg.total_env_steps),
+            range(start, cfg.total_env_steps),
             desc=f"train {cfg.env.cost}",
             unit="step",
+            initial=start,
+            total=cfg.total_env_steps,
             disable=not progress,
         )
         for step in bar:
@@ -291,32 +349,12 @@ def train(
                     log.writerow(row)
                     log_file.flush()
                 bar.set_postfix(err=row["tracking_error_m"], coll=row["collision_rate_pct"])
-                if episode % cfg.checkpoint_every_episodes == 0:
-                    save_checkpoint(
-                        out / "checkpoint.pt",
-                        actor,
-                        critic,
-                        actor_t,
-                        critic_t,
-                        opt_a,
-                        opt_c,
-                        step + 1,
-                        updates,
-                    )
+                if episode % cfg.checkpoint_every_episodes == 0 and step + 1 < cfg.total_env_steps:
+                    checkpoint.save(out, state(step + 1, finished=False), buffer)
                 ep = episode_stats(env)
         bar.close()
     wall_s = time.perf_counter() - t0
-    save_checkpoint(
-        out / "checkpoint.pt",
-        actor,
-        critic,
-        actor_t,
-        critic_t,
-        opt_a,
-        opt_c,
-        cfg.total_env_steps,
-        updates,
-    )
+    checkpoint.save(out, state(cfg.total_env_steps, finished=True))
     training = {
         "ddpg": cfg.to_dict(),
         "wall_s": round(wall_s, 1),
@@ -336,29 +374,3 @@ def train(
         actor, world, out, training, command, np.random.default_rng([cfg.seed, 2])
     )
     return {**training, "export_max_abs_diff": diff}
-
-
-def save_checkpoint(
-    path: Path,
-    actor: Actor,
-    critic: Critic,
-    actor_t: Actor,
-    critic_t: Critic,
-    opt_a: torch.optim.Optimizer,
-    opt_c: torch.optim.Optimizer,
-    env_steps: int,
-    updates: int,
-) -> None:
-    torch.save(
-        {
-            "actor": actor.state_dict(),
-            "critic": critic.state_dict(),
-            "actor_target": actor_t.state_dict(),
-            "critic_target": critic_t.state_dict(),
-            "actor_opt": opt_a.state_dict(),
-            "critic_opt": opt_c.state_dict(),
-            "env_steps": env_steps,
-            "updates": updates,
-        },
-        path,
-    )

@@ -79,3 +79,18 @@ def test_a_bad_option_is_refused_before_anything_runs(tmp_path, options, said):
     )  # fmt: skip
     assert done.returncode == 2 and said in done.stderr, done.stderr
     assert not any(tmp_path.iterdir())
+
+
+def test_an_interrupted_run_is_continued_with_resume(tmp_path):
+    """A run directory with a checkpoint and its replay (a run killed midway: test_train_resume)
+    is continued with ``train --resume``; one without is started again with ``--overwrite``."""
+    from formation_control.sweep import grid_runs, resumable
+
+    (run,) = grid_runs(["stream"], [0], ["steps=60"])
+    assert run.train_args(tmp_path)[-1] == "--overwrite"
+    assert run.train_args(tmp_path, resume=True)[-2:] == [str(tmp_path / run.name), "--resume"]
+    (tmp_path / run.name).mkdir()
+    (tmp_path / run.name / "checkpoint.pt").write_bytes(b"")
+    assert not resumable(tmp_path / run.name)  # a finished run keeps no replay
+    (tmp_path / run.name / "replay.npz").write_bytes(b"")
+    assert resumable(tmp_path / run.name)
