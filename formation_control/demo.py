@@ -106,7 +106,7 @@ def run_trial(
                 "slot_angles_deg": slots,
                 "controller": controller,
                 "use_sim_time": True,
-                "sync": "lockstep" if mode == "lockstep" else "timer",
+                "sync": "lockstep" if mode == "lockstep" else "scan",
             }
             start(
                 f"robot_{i}",

@@ -136,7 +136,7 @@ def nodes(context) -> list[Node]:
     follower = {
         "slot_angles_deg": slots,
         "controller": _arg(context, "controller"),
-        "sync": "lockstep" if lockstep else "timer",  # a robot's timer in real time
+        "sync": "lockstep" if lockstep else "scan",  # real time: paced by the simulator's scans
     }
     if _arg(context, "model_dir"):
         follower["model_dir"] = _arg(context, "model_dir")

@@ -9,8 +9,10 @@ TwistStamped by parameter: accelerations integrated over dt and clipped to the l
 its virtual cylinders (``cylinders``, MarkerArray).
 
 ``sync: timer`` (the default, a robot's drivers): a step every dt_s from the latest good
-input of each kind, whatever their rates and stamps. ``sync: lockstep`` (the simulator's
-trial): a step when scan, odom, relative and bearings of one stamp have arrived. Every
+input of each kind, whatever their rates and stamps. ``sync: scan``: a step on every good
+scan, from the latest of the others (a control loop paced by its lidar: no second clock
+beating against the scans). ``sync: lockstep`` (the simulator's trial): a step when scan,
+odom, relative and bearings of one stamp have arrived. Every
 message is checked first (``checks``); a bad one is dropped with a warning per reason. The
 robot stops (stamped zero commands, for ``stop_hold_s``) while scan, odom or bearings are
 older than their maximum age or the lidar is blind. Spins rclpy's EventsExecutor unless
@@ -144,9 +146,12 @@ class FollowerControllerNode(Node):
         # ages of the inputs, and the timer mode's steps, on the wall clock (steady): with
         # use_sim_time a stalled /clock must not stall the watchdog; lockstep runs on the
         # simulator's time, which stands still while it waits for the commands of a step
-        self.age_clock = Clock(clock_type=ClockType.STEADY_TIME) if p.sync == "timer" else None
+        steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self.age_clock = steady if p.sync != "lockstep" else None
         if p.sync == "timer":
             self.create_timer(p.dt_s, self.on_tick, clock=self.age_clock)
+        elif p.sync == "scan":  # between scans only the watchdog: no scan, no step
+            self.create_timer(p.dt_s, self.stop_if_unusable, clock=self.age_clock)
         else:
             self.create_timer(0.1, self.watchdog)
         on_change(self, lambda: self.p, self._set_params)
@@ -178,7 +183,9 @@ class FollowerControllerNode(Node):
         if name == "scan":
             self.blind = scan_is_blind(msg.ranges, msg.range_min, msg.range_max)
         self.latest[name] = (t_ns, self.age_now_ns(), msg)
-        if self.p.sync == "lockstep":
+        if self.p.sync == "scan" and name == "scan":
+            self.on_tick()
+        elif self.p.sync == "lockstep":
             stamps = {self.latest[k][0] for k in INPUTS if k in self.latest}
             if len(self.latest) == len(INPUTS) and len(stamps) == 1 and t_ns > self.last_ns:
                 self.last_ns = t_ns

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 from sim_world.params import WorldParams, param_specs, spec
 
 EXECUTORS = ("events", "single")  # rclpy executors a node can spin on
-SYNC_MODES = ("timer", "lockstep")  # when the follower_controller steps
+SYNC_MODES = ("timer", "scan", "lockstep")  # when the follower_controller steps
 
 
 def check_executor(value: str) -> None:
@@ -164,8 +164,9 @@ class ControllerNodeParams:
     sync: str = spec(
         "timer",
         "'timer': step every dt_s from the latest input of each kind, whatever their rates and "
-        "stamps (a robot's drivers); 'lockstep': step when scan, odom, relative and bearings "
-        "of one stamp have arrived (the simulator's deterministic trial)",
+        "stamps (a robot's drivers); 'scan': step on every good scan, from the latest of the "
+        "others (no timer beating against the lidar's); 'lockstep': step when scan, odom, "
+        "relative and bearings of one stamp have arrived (the simulator's deterministic trial)",
     )
     scan_max_age_s: float = max_age_spec("Stop while the last good scan is older than this [s]")
     odom_max_age_s: float = max_age_spec(

@@ -152,6 +152,35 @@ def test_zero_command_while_inputs_are_stale_and_resume(executor):
     assert "stopping: odom (" in out and "inputs back: controlling" in out
 
 
+def test_scan_sync_steps_once_per_scan_right_after_it():
+    """``sync: scan``: one command per scan, a few ms after it (no timer of its own beating
+    against the scans: the cause of the real-time trial's steps without a command)."""
+    proc = subprocess.Popen(
+        [*NODE, "-r", "__ns:=/robot_0", "-p", "sync:=scan", "-p", "controller:=stream-controller"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
+    )
+    rclpy.init()
+    probe = ControllerProbe()
+    try:
+        probe.wait_matched()
+        probe.run(1.0)  # the first inputs: the node may still be matching the probe
+        start, scans = len(probe.commands), len(probe.sent_s)
+        probe.run(3.0)
+        commands = probe.commands[start:]
+        sent = sorted(probe.sent_s.values())[scans:]
+    finally:
+        probe.close()
+        rclpy.try_shutdown()
+        proc.send_signal(signal.SIGINT)
+        out, _ = proc.communicate(timeout=20)
+    assert proc.returncode == 0, out
+    assert abs(len(commands) - len(sent)) <= 1, (len(commands), len(sent))
+    delays = [t - max(s for s in sent if s <= t) for t, _ in commands if t >= sent[0]]
+    assert np.median(delays) < 0.05, delays  # after its scan, not a period later
+
+
 def commands_of(runtime: str, model: Path) -> np.ndarray:
     """[a, beta] of the commands a node with ``actor_runtime`` computes from the probe's (fixed)
     inputs over 2 s."""
