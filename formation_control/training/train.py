@@ -261,6 +261,7 @@ def train(
             raise ValueError(f"{out}: {checkpoint.REPLAY} does not belong to its checkpoint")
         obs = env.replay_reset(json.loads(saved["env"]))
         keep_log_rows(out / "log.csv", episode)
+        print(f"resuming {out} after episode {episode} (env step {start})", flush=True)
     t0 = time.perf_counter() - wall_before_s
     with open(out / "log.csv", "a" if saved else "w", newline="") as log_file:
         log = csv.DictWriter(log_file, LOG_FIELDS)
