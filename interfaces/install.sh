@@ -11,7 +11,7 @@ die() { echo "interfaces/install.sh: $*" >&2; exit 1; }
 PY=$(cd "$1/bin" && pwd)/python3
 VENV=$("$PY" -c 'import sys; print(sys.prefix)')
 [ -x "$VENV/bin/colcon" ] || die "no colcon in $VENV: run ../shared/ros2-cli/install.sh $VENV first"
-PKGS=$(cd "$HERE" && ls -d */ | tr -d / | tr '\n' ' ')
+PKGS=$(cd "$HERE" && echo $(ls -d */ | tr -d /))
 WANT=$( (cd "$HERE" && find . -type f ! -name '*.pyc' | sort | xargs cat; echo "$PY") | sha256sum | cut -d' ' -f1)
 STAMP=$VENV/opt/formation_control_interfaces/stamp
 if [ "$(cat "$STAMP" 2>/dev/null)" = "$WANT" ] && "$PY" -c 'import tf2_msgs.msg' 2>/dev/null; then
