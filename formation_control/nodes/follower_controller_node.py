@@ -52,6 +52,7 @@ from formation_control.nodes.params import ControllerNodeParams
 from formation_control.nodes.ros_params import declare, on_change, refuse_unknown_overrides
 from formation_control.nodes.runner import RELIABLE, make_executor, run_node
 from formation_control.wire import bearings, relative
+from formation_control.wire.cloud import WireError
 from sim_world.beams import BeamGeometry
 from sim_world.params import WorldParams
 from sim_world.scenario import formation_slots
@@ -117,7 +118,8 @@ class FollowerControllerNode(Node):
         )
         self.controller.reset()
         self.n_agents = len(p.slot_angles_deg) + 1  # the navigator is agent 0
-        # name -> (stamp [ns], receive time [ns, age clock], message) of the last good one
+        # name -> (stamp [ns], receive time [ns, age clock], what ``read`` kept) of the last
+        # good one
         self.latest: dict[str, tuple[int, int, object]] = {}
         self.blind = False  # the last good scan had no usable reading
         self.last_ns = -1  # stamp of the last lockstep step
@@ -166,23 +168,30 @@ class FollowerControllerNode(Node):
         self.p = p
 
     # --- inputs
-    def problem(self, name: str, msg) -> str | None:
+    def read(self, name: str, msg) -> tuple[object, str | None]:
+        """What the node keeps of a message (the message; a measurement table's decoded
+        columns) and why it cannot be used, or None."""
         if name == "scan":
-            return scan_problem(msg)
+            return msg, scan_problem(msg)
         if name == "odom":
-            return odometry_problem(msg)
-        return (relative if name == "relative" else bearings).problem(msg, self.n_agents)
+            return msg, odometry_problem(msg)
+        codec = relative if name == "relative" else bearings
+        try:
+            table = codec.decode(msg)
+        except WireError as err:
+            return None, str(err)
+        return table, codec.check(*table, self.n_agents)
 
     def on_input(self, name: str, msg) -> None:
-        """Check, keep the last good message of each kind; in lockstep, step on a full set."""
-        reason = self.problem(name, msg)
+        """Check, keep the last good input of each kind; in lockstep, step on a full set."""
+        kept, reason = self.read(name, msg)
         if reason:
             self.warn(f"{TOPICS[name]}: message dropped: {reason}")
             return
         t_ns = stamp_ns(msg.header.stamp)
         if name == "scan":
             self.blind = scan_is_blind(msg.ranges, msg.range_min, msg.range_max)
-        self.latest[name] = (t_ns, self.age_now_ns(), msg)
+        self.latest[name] = (t_ns, self.age_now_ns(), kept)
         if self.p.sync == "scan" and name == "scan":
             self.on_tick()
         elif self.p.sync == "lockstep":
@@ -257,10 +266,10 @@ class FollowerControllerNode(Node):
             self.age_s("relative", now_ns) <= self.p.relative_max_age_s
         )
         if fresh:
-            ids, r, b = relative.decode(self.latest["relative"][2])
+            ids, r, b = self.latest["relative"][2]
             live = ids != i + 1  # never itself
             rng[ids[live]], brg[ids[live]], ok[ids[live]] = r[live], b[live], True
-        agent, bb = bearings.decode(self.latest["bearings"][2])
+        agent, bb = self.latest["bearings"][2]
         heard = np.flatnonzero(agent == i + 1)
         return Measurements(
             scan_m=ranges[None, None],

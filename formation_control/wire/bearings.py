@@ -30,13 +30,9 @@ def decode(msg) -> tuple[np.ndarray, np.ndarray]:
     return rows["agent"].astype(np.int64), rows["bearing"].copy()
 
 
-def problem(msg, n_agents: int) -> str | None:
-    """Why a received message cannot be used, or None: not this format, an agent that is no
-    follower or appears twice, a bearing that is not finite."""
-    try:
-        agent, bearing_rad = decode(msg)
-    except WireError as err:
-        return str(err)
+def check(agent: np.ndarray, bearing_rad: np.ndarray, n_agents: int) -> str | None:
+    """Why decoded rows cannot be used, or None: an agent that is no follower or appears
+    twice, a bearing that is not finite."""
     reason = agents_problem(agent, 1, n_agents - 1)
     if reason:
         return reason
@@ -44,3 +40,11 @@ def problem(msg, n_agents: int) -> str | None:
         if not np.isfinite(b):
             return f"agent {j}: bearing {b} rad"
     return None
+
+
+def problem(msg, n_agents: int) -> str | None:
+    """Why a received message cannot be used (not this format, or ``check``), or None."""
+    try:
+        return check(*decode(msg), n_agents)
+    except WireError as err:
+        return str(err)

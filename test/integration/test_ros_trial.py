@@ -42,8 +42,15 @@ def trial(request, tmp_path_factory):
     return controller, bag, report(bag)
 
 
+def sim_log(bag: Path) -> str:
+    return (bag.parent / "logs" / "sim_world.log").read_text()
+
+
 def test_bag_has_every_topic_with_consistent_counts(trial):
     _, bag, (metrics, data) = trial
+    done = [line for line in sim_log(bag).splitlines() if "done:" in line]
+    # a lockstep deadline stepped a follower without its command: say so, not only the counts
+    assert done and f"done: {STEPS} steps, 0 missed deadlines" in done[0], sim_log(bag)[-3000:]
     counts = data["counts"]
     for i in range(FOLLOWERS):
         # the simulator publishes sensors for steps 0..T-1; every one is answered by a command
@@ -77,7 +84,8 @@ def test_ros_trial_matches_offline_simulator(trial):
     Driven by cmd_vel the simulator recovers the accelerations as (v_cmd - v) / dt from the
     controller's integrated (float64) velocities, exact up to float rounding.
     """
-    controller, _, (_, data) = trial
+    controller, bag, (_, data) = trial
+    assert "0 missed deadlines" in sim_log(bag), sim_log(bag)[-3000:]
     fol, nav, contacts = trial_arrays(data)
     params = WorldParams(n_followers=FOLLOWERS, slot_angles_deg=())
     _, rec = run_episodes(
