@@ -15,6 +15,9 @@ def formation_slots(params: WorldParams) -> np.ndarray:
     return params.formation_radius_m * np.stack([np.cos(ang), np.sin(ang)], axis=-1)
 
 
+MAX_TRIES = 20_000  # rejection draws before a placement is declared impossible (bad params)
+
+
 def _clear_of(centre: np.ndarray, radius: float, points: np.ndarray, clearance_m: float) -> bool:
     """True if the disc's surface is at least ``clearance_m`` from every point (K, 2)."""
     return bool(np.all(np.hypot(*(points - centre).T) - radius >= clearance_m))
@@ -37,11 +40,17 @@ def sample_obstacles(
     count = int(rng.integers(params.obstacles_min, params.obstacles_max + 1))
     hw = params.area_half_width_m
     for k in range(count):
-        while True:
+        for _ in range(MAX_TRIES):
             r = rng.uniform(params.obstacle_radius_min_m, params.obstacle_radius_max_m)
             c = nav_pos_m + rng.uniform(-hw, hw, size=2)
             if _clear_of(c, r, keep_clear_m, params.d_risk_m):
                 break
+        else:
+            raise ValueError(
+                f"no obstacle fits {MAX_TRIES} draws: the {2 * hw:g} m square "
+                f"(area_half_width_m) has no point d_risk_m = {params.d_risk_m:g} m clear of "
+                "the formation's slots"
+            )
         centres[k], radii[k] = c, r
     return centres, radii
 
@@ -72,7 +81,7 @@ def respawn_obstacle(
     """
     hw = params.area_half_width_m
     ahead = np.array([math.cos(nav_heading_rad), math.sin(nav_heading_rad)])
-    while True:
+    for _ in range(MAX_TRIES):
         r = rng.uniform(params.obstacle_radius_min_m, params.obstacle_radius_max_m)
         offset = rng.uniform(-hw, hw, size=2)
         c = nav_pos_m + offset
@@ -80,6 +89,11 @@ def respawn_obstacle(
             c, r, followers_m, params.d_risk_m
         ):
             return c, r
+    raise ValueError(
+        f"no obstacle respawns in {MAX_TRIES} draws: the {2 * hw:g} m square (area_half_width_m) "
+        f"has no point respawn_ahead_m = {params.respawn_ahead_m:g} m ahead of the navigator "
+        f"and d_risk_m = {params.d_risk_m:g} m clear of the followers"
+    )
 
 
 def next_goal(

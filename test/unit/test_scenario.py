@@ -68,3 +68,14 @@ def test_navigator_reaches_goals_and_draws_new_ones():
         world.step(np.zeros((1, P.n_followers, 2)))
         goals.add(tuple(world.goal_m[0]))
     assert len(goals) >= 4  # 87 m of travel, goals 10-20 m apart
+
+
+def test_impossible_placements_are_refused_not_looped_forever():
+    """Parameters under which no obstacle can be placed end with the reason, not a hang."""
+    cramped = WorldParams(area_half_width_m=1.0, d_risk_m=3.0)  # the square hugs the slots
+    with pytest.raises(ValueError, match="no obstacle fits .* clear of the formation's slots"):
+        World(cramped, [0])
+    far = WorldParams(area_half_width_m=3.0, respawn_ahead_m=5.0)  # 5 m > the square's corner
+    rng = np.random.default_rng(0)
+    with pytest.raises(ValueError, match="no obstacle respawns .* respawn_ahead_m = 5 m"):
+        scenario.respawn_obstacle(far, rng, np.zeros(2), 0.0, np.zeros((4, 2)))
