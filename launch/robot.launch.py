@@ -1,10 +1,11 @@
 """One follower_controller for a real robot:
 ``ros2 launch formation_control robot.launch.py robot_index:=1 scan_topic:=/scan``.
 
-The node runs in the robot's namespace on a timer (``sync: timer``), reads the package's
-``params/world.yaml`` then ``params_file`` (default ``params/turtlebot3.yaml``, a
-TurtleBot3-like lidar), and its lidar, odometry and velocity command topics are remapped to
-the robot's drivers. ``ros2 launch ... --show-args`` lists the arguments.
+The node runs in the robot's namespace on a timer (``sync: timer``; ``sync:=scan`` steps on
+every scan), reads the package's ``params/world.yaml`` then ``params_file`` (default
+``params/turtlebot3.yaml``, a TurtleBot3-like lidar), and its lidar, odometry, measurement,
+bearing and velocity command topics are remapped to the robot's drivers. ``ros2 launch ...
+--show-args`` lists the arguments.
 """
 
 import os
@@ -34,6 +35,14 @@ ARGUMENTS = [  # name, default, description, choices (None: any value)
     ("odom_topic", "odom", "The base's nav_msgs/Odometry topic", None),
     ("cmd_vel_topic", "cmd_vel", "Where velocity commands go (Twist or TwistStamped)", None),
     (
+        "relative_topic",
+        "relative_agents",
+        "The neighbours' range/bearing table (sensor_msgs/PointCloud2, docs/INTERFACES.md)",
+        None,
+    ),
+    ("bearings_topic", "/navigator/bearings", "The navigator's bearing broadcast", None),
+    ("sync", "timer", "timer: step every dt_s; scan: step on every scan", ["timer", "scan"]),
+    (
         "use_sim_time",
         "false",
         "Run on /clock (a simulator) instead of the wall clock",
@@ -50,6 +59,7 @@ def nodes(context) -> list[Node]:
         "robot_index": int(arg["robot_index"]),
         "controller": arg["controller"],
         "use_sim_time": arg["use_sim_time"] == "true",
+        "sync": arg["sync"],
     }
     if arg["model_dir"]:
         values["model_dir"] = arg["model_dir"]
@@ -64,6 +74,8 @@ def nodes(context) -> list[Node]:
                 ("scan", arg["scan_topic"]),
                 ("odom", arg["odom_topic"]),
                 ("cmd_vel", arg["cmd_vel_topic"]),
+                ("relative_agents", arg["relative_topic"]),
+                ("/navigator/bearings", arg["bearings_topic"]),
             ],
             output="screen",
             emulate_tty=True,

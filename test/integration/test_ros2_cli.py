@@ -238,7 +238,8 @@ def test_robot_launch_runs_one_controller_on_the_robots_topics(workspace, tmp_pa
     log = tmp_path / "launch.log"
     cmd = (
         "ros2 launch formation_control robot.launch.py namespace:=tb3 robot_index:=1 "
-        "scan_topic:=/tb3/base_scan odom_topic:=/wheel_odom cmd_vel_topic:=/mux/cmd_vel"
+        "scan_topic:=/tb3/base_scan odom_topic:=/wheel_odom cmd_vel_topic:=/mux/cmd_vel "
+        "relative_topic:=/uwb/neighbours bearings_topic:=/radio/bearings"
     )
     proc = start(sourced(workspace, cmd), tmp_path, env, log)
     try:
@@ -259,7 +260,9 @@ def test_robot_launch_runs_one_controller_on_the_robots_topics(workspace, tmp_pa
         assert "/tb3/base_scan: sensor_msgs/msg/LaserScan" in out, out + info.stderr
         assert "/wheel_odom: nav_msgs/msg/Odometry" in out, out
         assert "/mux/cmd_vel: geometry_msgs/msg/Twist" in out, out
-        assert "/tb3/cmd_accel" in out and "/navigator/bearings" in out, out
+        assert "/uwb/neighbours: sensor_msgs/msg/PointCloud2" in out, out
+        assert "/radio/bearings: sensor_msgs/msg/PointCloud2" in out, out
+        assert "/tb3/cmd_accel" in out, out
     finally:
         code = ctrl_c(proc)
     text = log.read_text()
