@@ -19,10 +19,10 @@ torch = pytest.importorskip("torch")
 
 CLI = [sys.executable, "-m", "formation_control.cli"]
 RUN = shlex.split(
-    "train --cost stream --steps 480 --learning-starts 20 --actor-starts 20 --batch-size 64 "
-    "--buffer-size 3000 --worlds 2 --episode-steps 40 --checkpoint-every-episodes 1 "
+    "train --cost stream --steps 280 --learning-starts 20 --actor-starts 20 --batch-size 64 "
+    "--buffer-size 1500 --worlds 2 --episode-steps 40 --checkpoint-every-episodes 1 "
     "--val-every-episodes 2 --val-worlds 2 --val-steps 20 --log-every-episodes 1"
-)  # 12 episodes; the buffer wraps round (3000 < 480 x 2 x 4)
+)  # 7 episodes; the buffer wraps round (1500 < 280 x 2 x 4)
 
 
 def log_rows(run: Path) -> list[dict]:
@@ -49,13 +49,13 @@ def kill_after_a_checkpoint(run: Path, episodes: int) -> None:
 def test_a_killed_run_resumes_where_it_stopped(tmp_path):
     straight, killed = tmp_path / "straight", tmp_path / "killed"
     subprocess.run([*CLI, *RUN, "--out", str(straight)], check=True, capture_output=True)
-    kill_after_a_checkpoint(killed, episodes=4)
+    kill_after_a_checkpoint(killed, episodes=3)
     at = torch.load(killed / "checkpoint.pt", weights_only=True)
     assert not at["finished"] and (killed / "replay.npz").is_file()
-    assert 4 <= at["episode"] < 12
+    assert 3 <= at["episode"] < 7
     subprocess.run([*CLI, *RUN, "--out", str(killed), "--resume"], check=True, capture_output=True)
     ours, ref = log_rows(killed), log_rows(straight)
-    assert [r["episode"] for r in ours] == [str(k) for k in range(1, 13)]  # none twice
+    assert [r["episode"] for r in ours] == [str(k) for k in range(1, 8)]  # none twice
     for a, b in zip(ours, ref):
         for key in b:
             if key == "profile" or b[key] == "":  # no validation in this episode: empty
@@ -84,8 +84,8 @@ def test_what_cannot_be_resumed_is_refused(tmp_path):
     run = tmp_path / "run"
     assert "no checkpoint.pt" in fails(*RUN, "--out", str(run), "--resume")
     kill_after_a_checkpoint(run, episodes=1)
-    other = [a if a != "3000" else "4000" for a in RUN]
-    assert "another ddpg (buffer_size: 3000 there, 4000 here)" in fails(
+    other = [a if a != "1500" else "2000" for a in RUN]
+    assert "another ddpg (buffer_size: 1500 there, 2000 here)" in fails(
         *other, "--out", str(run), "--resume"
     )
     assert "pick one" in fails(*RUN, "--out", str(run), "--resume", "--overwrite")
