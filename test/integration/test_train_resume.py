@@ -46,6 +46,15 @@ def kill_after_a_checkpoint(run: Path, episodes: int) -> None:
     assert proc.returncode == -signal.SIGKILL, "the run ended before it could be killed"
 
 
+def fails(*args: str) -> str:
+    """The one-line error of a train command that must fail."""
+    done = subprocess.run([*CLI, *args], capture_output=True, text=True)
+    assert done.returncode != 0
+    lines = done.stderr.strip().splitlines()
+    assert len(lines) == 1, done.stderr
+    return lines[0]
+
+
 def test_a_killed_run_resumes_where_it_stopped(tmp_path):
     straight, killed = tmp_path / "straight", tmp_path / "killed"
     subprocess.run([*CLI, *RUN, "--out", str(straight)], check=True, capture_output=True)
@@ -53,6 +62,13 @@ def test_a_killed_run_resumes_where_it_stopped(tmp_path):
     at = torch.load(killed / "checkpoint.pt", weights_only=True)
     assert not at["finished"] and (killed / "replay.npz").is_file()
     assert 3 <= at["episode"] < 7
+    # what cannot be resumed, or would replace the run, is refused first
+    other = [a if a != "1500" else "2000" for a in RUN]
+    assert "another ddpg (buffer_size: 1500 there, 2000 here)" in fails(
+        *other, "--out", str(killed), "--resume"
+    )
+    assert "pick one" in fails(*RUN, "--out", str(killed), "--resume", "--overwrite")
+    assert "--resume to continue it" in fails(*RUN, "--out", str(killed))
     subprocess.run([*CLI, *RUN, "--out", str(killed), "--resume"], check=True, capture_output=True)
     ours, ref = log_rows(killed), log_rows(straight)
     assert [r["episode"] for r in ours] == [str(k) for k in range(1, 8)]  # none twice
@@ -71,24 +87,5 @@ def test_a_killed_run_resumes_where_it_stopped(tmp_path):
         assert torch.allclose(end_a["actor"][key], end_b["actor"][key], atol=1e-6), key
     assert end_a["best"]["episode"] == end_b["best"]["episode"]
     assert not (killed / "replay.npz").exists()  # a finished run keeps no replay
-
-
-def test_what_cannot_be_resumed_is_refused(tmp_path):
-    def fails(*args: str) -> str:
-        done = subprocess.run([*CLI, *args], capture_output=True, text=True)
-        assert done.returncode != 0
-        lines = done.stderr.strip().splitlines()
-        assert len(lines) == 1, done.stderr
-        return lines[0]
-
-    run = tmp_path / "run"
-    assert "no checkpoint.pt" in fails(*RUN, "--out", str(run), "--resume")
-    kill_after_a_checkpoint(run, episodes=1)
-    other = [a if a != "1500" else "2000" for a in RUN]
-    assert "another ddpg (buffer_size: 1500 there, 2000 here)" in fails(
-        *other, "--out", str(run), "--resume"
-    )
-    assert "pick one" in fails(*RUN, "--out", str(run), "--resume", "--overwrite")
-    assert "--resume to continue it" in fails(*RUN, "--out", str(run))
-    subprocess.run([*CLI, *RUN, "--out", str(run), "--resume"], check=True, capture_output=True)
-    assert "finished run: nothing to resume" in fails(*RUN, "--out", str(run), "--resume")
+    assert "finished run: nothing to resume" in fails(*RUN, "--out", str(killed), "--resume")
+    assert "no checkpoint.pt" in fails(*RUN, "--out", str(tmp_path / "none"), "--resume")
