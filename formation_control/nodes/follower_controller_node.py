@@ -52,7 +52,6 @@ from formation_control.nodes.params import ControllerNodeParams
 from formation_control.nodes.ros_params import declare, on_change, refuse_unknown_overrides
 from formation_control.nodes.runner import RELIABLE, make_executor, run_node
 from formation_control.wire import bearings, relative
-from formation_control.wire.cloud import WireError
 from sim_world.beams import BeamGeometry
 from sim_world.params import WorldParams
 from sim_world.scenario import formation_slots
@@ -175,12 +174,7 @@ class FollowerControllerNode(Node):
             return msg, scan_problem(msg)
         if name == "odom":
             return msg, odometry_problem(msg)
-        codec = relative if name == "relative" else bearings
-        try:
-            table = codec.decode(msg)
-        except WireError as err:
-            return None, str(err)
-        return table, codec.check(*table, self.n_agents)
+        return (relative if name == "relative" else bearings).read(msg, self.n_agents)
 
     def on_input(self, name: str, msg) -> None:
         """Check, keep the last good input of each kind; in lockstep, step on a full set."""

@@ -12,7 +12,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from formation_control.wire.cloud import WireError, agents_problem, unpack
+from formation_control.wire.cloud import agents_problem, unpack
+from formation_control.wire.cloud import read as cloud_read
 
 DTYPE = np.dtype([("agent", "<u4"), ("bearing", "<f8")])
 
@@ -42,9 +43,12 @@ def check(agent: np.ndarray, bearing_rad: np.ndarray, n_agents: int) -> str | No
     return None
 
 
+def read(msg, n_agents: int) -> tuple[tuple | None, str | None]:
+    """The decoded columns of a received message and why they cannot be used (not this
+    format, or ``check``), None when they can."""
+    return cloud_read(msg, decode, check, n_agents)
+
+
 def problem(msg, n_agents: int) -> str | None:
-    """Why a received message cannot be used (not this format, or ``check``), or None."""
-    try:
-        return check(*decode(msg), n_agents)
-    except WireError as err:
-        return str(err)
+    """Why a received message cannot be used, or None."""
+    return read(msg, n_agents)[1]

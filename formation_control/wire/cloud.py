@@ -75,3 +75,13 @@ def agents_problem(agent: np.ndarray, first: int, last: int) -> str | None:
     if np.any(counts > 1):
         return f"agent {ids[counts > 1][0]} appears twice"
     return None
+
+
+def read(msg, decode, check, n_agents: int) -> tuple[tuple | None, str | None]:
+    """A measurement table's decoded columns (``decode(msg)``) and why they cannot be used
+    (not the format, or ``check(*columns, n_agents)``), None when they can."""
+    try:
+        columns = decode(msg)
+    except WireError as err:
+        return None, str(err)
+    return columns, check(*columns, n_agents)

@@ -12,7 +12,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from formation_control.wire.cloud import WireError, agents_problem, unpack
+from formation_control.wire.cloud import agents_problem, unpack
+from formation_control.wire.cloud import read as cloud_read
 
 DTYPE = np.dtype(
     [
@@ -57,9 +58,12 @@ def check(
     return None
 
 
+def read(msg, n_agents: int) -> tuple[tuple | None, str | None]:
+    """The decoded columns of a received message and why they cannot be used (not this
+    format, or ``check``), None when they can."""
+    return cloud_read(msg, decode, check, n_agents)
+
+
 def problem(msg, n_agents: int) -> str | None:
-    """Why a received message cannot be used (not this format, or ``check``), or None."""
-    try:
-        return check(*decode(msg), n_agents)
-    except WireError as err:
-        return str(err)
+    """Why a received message cannot be used, or None."""
+    return read(msg, n_agents)[1]

@@ -3,6 +3,7 @@ resume, one-line exit on a bad parameter or a missing or mismatched model."""
 
 from __future__ import annotations
 
+import contextlib
 import json
 import shutil
 import signal
@@ -92,6 +93,31 @@ def test_mismatched_model_layout_exits(tmp_path):
     assert done.returncode == 2 and "model observation layout v1" in done.stdout
 
 
+@contextlib.contextmanager
+def node_with_probe(*params: str):
+    """A follower_controller in /robot_0 with ``params`` and a probe matched to it, as
+    (probe, node process, output); on exit the node gets SIGINT and must end with exit 0, its
+    output then in ``output["out"]``."""
+    proc = subprocess.Popen(
+        [*NODE, "-r", "__ns:=/robot_0", *params],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
+    )
+    rclpy.init()
+    probe = ControllerProbe()
+    output: dict[str, str] = {}
+    try:
+        probe.wait_matched()
+        yield probe, proc, output
+    finally:
+        probe.close()
+        rclpy.try_shutdown()
+        proc.send_signal(signal.SIGINT)
+        output["out"], _ = proc.communicate(timeout=20)
+    assert proc.returncode == 0, output["out"]
+
+
 def computed_by(probe: ControllerProbe):
     """A command computed from the probe's inputs carries their stamp; a zero command does not."""
     return lambda m: stamp_ns(m.header.stamp) in probe.sent_s
@@ -101,28 +127,8 @@ def computed_by(probe: ControllerProbe):
 def test_zero_command_while_inputs_are_stale_and_resume(executor):
     """... on either executor; Ctrl-C then stops the node (Jazzy's EventsExecutor.spin() would
     hang)."""
-    proc = subprocess.Popen(
-        [
-            *NODE,
-            "-r",
-            "__ns:=/robot_0",
-            "-p",
-            "robot_index:=0",
-            "-p",
-            "odom_max_age_s:=0.5",
-            "-p",
-            "sync:=lockstep",
-            "-p",
-            f"executor:={executor}",
-        ],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.STDOUT,
-        text=True,
-    )
-    rclpy.init()
-    probe = ControllerProbe()
-    try:
-        probe.wait_matched()
+    params = ["robot_index:=0", "odom_max_age_s:=0.5", "sync:=lockstep", f"executor:={executor}"]
+    with node_with_probe(*[a for p in params for a in ("-p", p)]) as (probe, proc, output):
         computed = computed_by(probe)
         fresh = probe.run(2.0)
         drive = [m for m in fresh if computed(m)]
@@ -143,39 +149,19 @@ def test_zero_command_while_inputs_are_stale_and_resume(executor):
         resumed = probe.run(2.0)
         assert sum(computed(m) for m in resumed[len(resumed) // 2 :]) >= 5
         assert proc.poll() is None
-    finally:
-        probe.close()
-        rclpy.try_shutdown()
-        proc.send_signal(signal.SIGINT)
-        out, _ = proc.communicate(timeout=20)
-    assert proc.returncode == 0, out
+    out = output["out"]
     assert "stopping: odom (" in out and "inputs back: controlling" in out
 
 
 def test_scan_sync_steps_once_per_scan_right_after_it():
     """``sync: scan``: one command per scan, a few ms after it (no timer of its own beating
     against the scans: the cause of the real-time trial's steps without a command)."""
-    proc = subprocess.Popen(
-        [*NODE, "-r", "__ns:=/robot_0", "-p", "sync:=scan", "-p", "controller:=stream-controller"],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.STDOUT,
-        text=True,
-    )
-    rclpy.init()
-    probe = ControllerProbe()
-    try:
-        probe.wait_matched()
+    with node_with_probe("-p", "sync:=scan", "-p", "controller:=stream-controller") as (probe, *_):
         probe.run(1.0)  # the first inputs: the node may still be matching the probe
         start, scans = len(probe.commands), len(probe.sent_s)
         probe.run(3.0)
         commands = probe.commands[start:]
         sent = sorted(probe.sent_s.values())[scans:]
-    finally:
-        probe.close()
-        rclpy.try_shutdown()
-        proc.send_signal(signal.SIGINT)
-        out, _ = proc.communicate(timeout=20)
-    assert proc.returncode == 0, out
     assert abs(len(commands) - len(sent)) <= 1, (len(commands), len(sent))
     delays = [t - max(s for s in sent if s <= t) for t, _ in commands if t >= sent[0]]
     assert np.median(delays) < 0.05, delays  # after its scan, not a period later
@@ -184,24 +170,10 @@ def test_scan_sync_steps_once_per_scan_right_after_it():
 def commands_of(runtime: str, model: Path) -> np.ndarray:
     """[a, beta] of the commands a node with ``actor_runtime`` computes from the probe's (fixed)
     inputs over 2 s."""
-    proc = subprocess.Popen(
-        [*NODE, "-r", "__ns:=/robot_0", "-p", "sync:=lockstep", "-p", f"model_dir:={model}"]
-        + ["-p", f"actor_runtime:={runtime}"],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.STDOUT,
-        text=True,
-    )
-    rclpy.init()
-    probe = ControllerProbe()
-    try:
-        probe.wait_matched()
+    params = ["sync:=lockstep", f"model_dir:={model}", f"actor_runtime:={runtime}"]
+    with node_with_probe(*[a for p in params for a in ("-p", p)]) as (probe, _, output):
         drive = [m for m in probe.run(2.0) if computed_by(probe)(m)]
-    finally:
-        probe.close()
-        rclpy.try_shutdown()
-        proc.send_signal(signal.SIGINT)
-        out, _ = proc.communicate(timeout=20)
-    assert proc.returncode == 0, out
+    out = output["out"]
     assert ("[torch actor]" in out) == (runtime == "torch"), out
     return np.array([[m.accel.linear.x, m.accel.angular.z] for m in drive])
 
