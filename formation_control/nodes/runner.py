@@ -15,6 +15,7 @@ from rclpy.signals import SignalHandlerOptions
 
 from formation_control.nodes.stop import STOP
 
+SHUTDOWN_S = 2.0  # the executor's shutdown waits at most this long for its spin to end
 RELIABLE = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE)
 LATCHED = QoSProfile(
     depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL
@@ -73,8 +74,8 @@ def run_node(
     except SystemExit as exc:
         code = int(exc.code or 0)
     finally:
-        if executor is not None:
-            executor.shutdown()
+        if executor is not None and not executor.shutdown(timeout_sec=SHUTDOWN_S):
+            print(f"{name}: executor shutdown timed out after {SHUTDOWN_S} s", flush=True)
         if node is not None:
             if before_destroy is not None:
                 before_destroy(node)

@@ -7,14 +7,19 @@ on a live context, so nothing publishes on an invalid one and the recorder's las
 still reaches /rosout. The first signal sets both to be ignored, so further ones, however
 close together (a terminal's Ctrl-C and launch's own SIGINT reach a node milliseconds apart),
 interrupt neither teardown nor the interpreter's exit (where Python would restore the default
-action and the process would die of the signal: exit -2).
+action and the process would die of the signal: exit -2). A process still alive ``STUCK_S``
+after the request prints every thread's stack (``faulthandler``) to stderr, so that a stop
+that hangs (once, under ros2 launch, a controller ignored SIGINT and SIGTERM until SIGKILL; not
+reproduced) says where.
 """
 
 from __future__ import annotations
 
+import faulthandler
 import signal
 
 SIGNALS = (signal.SIGINT, signal.SIGTERM)
+STUCK_S = 4.0  # ros2 launch escalates to SIGTERM after 5 s
 
 
 class StopSignals:
@@ -25,6 +30,7 @@ class StopSignals:
     def __call__(self, signum: int, frame: object) -> None:
         self.received = True
         self.ignore()
+        faulthandler.dump_traceback_later(STUCK_S, exit=False)
 
     @staticmethod
     def ignore() -> None:
