@@ -37,7 +37,16 @@ setup(
         ],
     ],
     python_requires=">=3.10",
-    install_requires=["numpy", "numba", "pyyaml", "matplotlib", "pillow", "tqdm", "onnxruntime"],
+    install_requires=[
+        "numpy",
+        "numba",
+        "llvmlite",
+        "pyyaml",
+        "matplotlib",
+        "pillow",
+        "tqdm",
+        "onnxruntime",
+    ],
     extras_require={
         "ros": [
             "ros-jazzy-rclpy[fastrtps]",

@@ -17,7 +17,23 @@ import math
 import numba
 import numpy as np
 
+from sim_world import bitgen, scenario
 from sim_world.dynamics import V, X, Y
+from sim_world.params import WorldParams
+
+_TWO_PI = 2.0 * math.pi
+
+
+@numba.njit(cache=True, inline="always")
+def _wrap(angle):  # pragma: no cover - jit
+    """``dynamics.wrap_angle`` bit for bit: pi - mod(pi - angle, 2 pi), the mod taken as
+    np.mod (and Python's float %) take it, but skipped where it is the identity (pi - angle
+    already in [0, 2 pi), the common case; fmod is exact there), as it costs more than the rest
+    of a kernel's arithmetic."""
+    r = math.pi - angle
+    if not 0.0 <= r < _TWO_PI:  # NaN included
+        r = r % _TWO_PI
+    return math.pi - r
 
 
 @numba.njit(cache=True)
@@ -25,7 +41,6 @@ def _advance_kernel(
     state, accel, normal, std, dt, a_max, beta_max, v_max, omega_max, out
 ):  # pragma: no cover - jit
     """``follower_step`` element by element, in numpy's operation order (bit for bit)."""
-    two_pi = 2.0 * math.pi
     n_worlds, n_robots = state.shape[:2]
     for w in range(n_worlds):
         for i in range(n_robots):
@@ -51,10 +66,9 @@ def _advance_kernel(
             nv = v + dt * a + normal[w, i, 2] * std[2]
             na = alpha + dt * omega + normal[w, i, 3] * std[3]
             no = omega + dt * beta + normal[w, i, 4] * std[4]
-            r = (math.pi - na) % two_pi  # Python's float %, like np.mod: sign of the divisor
             out[w, i, 0], out[w, i, 1] = nx, ny
             out[w, i, 2] = min(max(nv, 0.0), v_max)
-            out[w, i, 3] = math.pi - r
+            out[w, i, 3] = _wrap(na)
             out[w, i, 4] = min(max(no, -omega_max), omega_max)
 
 
@@ -75,10 +89,10 @@ def follower_step(
     ``noise_std`` (5,), ``normal`` (W, F, 5) standard normal draws. Returns the new state."""
     out = np.empty_like(state)
     _advance_kernel(
-        np.ascontiguousarray(state, dtype=np.float64),
-        np.ascontiguousarray(accel, dtype=np.float64),
-        np.ascontiguousarray(normal, dtype=np.float64),
-        np.ascontiguousarray(noise_std, dtype=np.float64),
+        np.asarray(state, dtype=np.float64),
+        np.asarray(accel, dtype=np.float64),
+        np.asarray(normal, dtype=np.float64),
+        np.asarray(noise_std, dtype=np.float64),
         float(dt_s),
         float(a_max),
         float(beta_max),
@@ -132,6 +146,25 @@ def _push_kernel(pos, discs, radius, body_r, pairs, state, flags):  # pragma: no
             flags[w, i] = any_hit
 
 
+@numba.njit(cache=True)
+def _contacts_kernel(state, centres, radius, body_r, obstacle, pair):  # pragma: no cover - jit
+    """The obstacle pushes, then the pair pushes from the positions after them, written back
+    to ``state`` with the speed of every follower in contact zeroed."""
+    n_worlds, n_robots = obstacle.shape
+    pos = np.empty((n_worlds, n_robots, 2))
+    for w in range(n_worlds):
+        for i in range(n_robots):
+            pos[w, i, 0], pos[w, i, 1] = state[w, i, X], state[w, i, Y]
+    _push_kernel(pos, centres, radius, body_r, False, state, obstacle)
+    pushed = pos.copy()
+    _push_kernel(pos, pushed, radius, body_r, True, state, pair)
+    for w in range(n_worlds):
+        for i in range(n_robots):
+            state[w, i, X], state[w, i, Y] = pos[w, i, 0], pos[w, i, 1]
+            if obstacle[w, i] or pair[w, i]:
+                state[w, i, V] = 0.0
+
+
 def resolve_contacts(
     state: np.ndarray,
     obs_centre_m: np.ndarray,
@@ -142,15 +175,15 @@ def resolve_contacts(
     (W, F) with an obstacle and with another follower. ``obs_centre_m`` (W, O, 2),
     ``obs_radius_m`` (W, O) (0 = absent)."""
     W, F = state.shape[:2]
-    pos = np.ascontiguousarray(state[..., [X, Y]])  # (W, F, 2) copy
-    centres = np.ascontiguousarray(obs_centre_m, dtype=np.float64)
-    radius = np.ascontiguousarray(obs_radius_m, dtype=np.float64)
     obstacle, pair = np.empty((W, F), dtype=bool), np.empty((W, F), dtype=bool)
-    _push_kernel(pos, centres, radius, body_radius_m, False, state, obstacle)
-    pushed = pos.copy()  # every pair from the positions after the obstacle pushes
-    _push_kernel(pos, pushed, radius, body_radius_m, True, state, pair)
-    state[..., X], state[..., Y] = pos[..., 0], pos[..., 1]
-    state[..., V] = np.where(obstacle | pair, 0.0, state[..., V])
+    _contacts_kernel(
+        state,
+        np.asarray(obs_centre_m, dtype=np.float64),
+        np.asarray(obs_radius_m, dtype=np.float64),
+        float(body_radius_m),
+        obstacle,
+        pair,
+    )
     return obstacle, pair
 
 
@@ -190,7 +223,6 @@ def _agents_kernel(
     offsets and world bearings of ``_bearing_offsets_kernel``."""
     n_worlds, n_followers = heading.shape
     n_agents = n_followers + 1
-    two_pi = 2.0 * math.pi
     for w in numba.prange(n_worlds):
         for f in range(n_followers):
             for b in range(n_agents):
@@ -202,9 +234,9 @@ def _agents_kernel(
                 out_in_range[w, f, b] = d <= zone
                 out_range[w, f, b] = d + range_std * noise[w, f, b]
                 a = bearing[w, f, b] - heading[w, f] + bearing_std * noise[w, f, n_agents + b]
-                out_bearing[w, f, b] = math.pi - (math.pi - a) % two_pi
+                out_bearing[w, f, b] = _wrap(a)
             a = bearing[w, f, n_agents] + bearing_std * noise[w, f, 2 * n_agents]
-            out_broadcast[w, f] = math.pi - (math.pi - a) % two_pi
+            out_broadcast[w, f] = _wrap(a)
             out_valid[w, f] = math.hypot(dx[w, f, n_agents], dy[w, f, n_agents]) <= zone
 
 
@@ -227,8 +259,8 @@ def measure_agents(
     W, F = follower_heading_rad.shape
     dx, dy = np.empty((W, F, F + 2)), np.empty((W, F, F + 2))  # (W, F, N + 1)
     _bearing_offsets_kernel(
-        np.ascontiguousarray(nav_m, dtype=np.float64),
-        np.ascontiguousarray(followers_m, dtype=np.float64),
+        np.asarray(nav_m, dtype=np.float64),
+        np.asarray(followers_m, dtype=np.float64),
         dx,
         dy,
     )
@@ -243,11 +275,127 @@ def measure_agents(
         dx,
         dy,
         np.arctan2(dy, dx),
-        np.ascontiguousarray(follower_heading_rad, dtype=np.float64),
+        np.asarray(follower_heading_rad, dtype=np.float64),
         float(connection_zone_m),
         float(range_noise_std_m),
         float(bearing_noise_std_rad),
-        np.ascontiguousarray(normal, dtype=np.float64),
+        np.asarray(normal, dtype=np.float64),
         *out.values(),
     )
     return out
+
+
+@numba.njit(cache=True)
+def _respawn_kernel(
+    centres, radii, nav, followers, bitgens, half_width, r_min, r_max, ahead_m, d_risk, max_tries
+):  # pragma: no cover - jit
+    """``outside_square``, then ``respawn_obstacle`` for each obstacle out, in (world, obstacle)
+    order, draw for draw from each world's scenario stream (``bitgens`` (W, 2), addresses), in
+    place on ``centres`` (W, O, 2) and ``radii`` (W, O). Returns -1, or the world where no
+    obstacle fits ``max_tries`` draws."""
+    n_worlds, n_obs = radii.shape
+    for w in range(n_worlds):
+        ux, uy = math.cos(nav[w, 3]), math.sin(nav[w, 3])
+        for o in range(n_obs):
+            off = max(abs(centres[w, o, 0] - nav[w, 0]), abs(centres[w, o, 1] - nav[w, 1]))
+            if not (radii[w, o] > 0.0 and off > half_width):
+                continue
+            found = False
+            for _ in range(max_tries):
+                r = bitgen.uniform(bitgens[w], r_min, r_max)
+                ox = bitgen.uniform(bitgens[w], -half_width, half_width)
+                oy = bitgen.uniform(bitgens[w], -half_width, half_width)
+                if ox * ux + oy * uy < ahead_m:
+                    continue
+                cx, cy = nav[w, 0] + ox, nav[w, 1] + oy
+                found = True
+                for k in range(followers.shape[1]):
+                    d = math.hypot(followers[w, k, 0] - cx, followers[w, k, 1] - cy)
+                    if d - r < d_risk:
+                        found = False
+                        break
+                if found:
+                    centres[w, o, 0], centres[w, o, 1], radii[w, o] = cx, cy, r
+                    break
+            if not found:
+                return w
+    return -1
+
+
+def respawn_obstacles(
+    params: WorldParams,
+    bitgens: np.ndarray,
+    centres_m: np.ndarray,
+    radii_m: np.ndarray,
+    nav_state: np.ndarray,
+    followers_m: np.ndarray,
+) -> None:
+    """In place on ``centres_m`` (W, O, 2) and ``radii_m`` (W, O): every present obstacle whose
+    centre left the square around its navigator respawns, as ``scenario.outside_square`` then
+    ``scenario.respawn_obstacle`` in (world, obstacle) order do (its specification and the
+    test's reference), drawing from the scenario streams whose ``bitgen.addresses`` are
+    ``bitgens`` (W, 2). ``nav_state`` (W, 5), ``followers_m`` (W, F, 2). Raises ValueError where
+    none fits."""
+    failed = _respawn_kernel(
+        centres_m,
+        radii_m,
+        nav_state,
+        np.asarray(followers_m, dtype=np.float64),
+        bitgens,
+        params.area_half_width_m,
+        params.obstacle_radius_min_m,
+        params.obstacle_radius_max_m,
+        params.respawn_ahead_m,
+        params.d_risk_m,
+        scenario.MAX_TRIES,
+    )
+    if failed >= 0:
+        raise ValueError(f"world {failed}: {scenario.respawn_failure(params)}")
+
+
+@numba.njit(cache=True)
+def _navigator_kernel(
+    state, goal, bearing, dt, dv, v_max, gain, omega_max, tolerance, out, reached
+):  # pragma: no cover - jit
+    """``navigator.navigator_step`` then ``goal_reached`` element by element, in numpy's
+    operation order, from the bearings to the goals (``np.arctan2``, SIMD, as the spec's)."""
+    for w in range(state.shape[0]):
+        x, y, v, alpha = state[w, 0], state[w, 1], state[w, 2], state[w, 3]
+        err = _wrap(bearing[w] - alpha)
+        v = min(v + dv, v_max)
+        omega = min(max(gain * err, -omega_max), omega_max)
+        half_turn = 0.5 * omega * dt
+        arg = math.pi * (half_turn / math.pi)  # np.sinc's argument
+        if arg == 0.0:
+            arg = 2.220446049250313e-16  # np.sinc's eps
+        chord = v * dt * (math.sin(arg) / arg)
+        mid = alpha + half_turn
+        out[w, 0] = x + chord * math.cos(mid)
+        out[w, 1] = y + chord * math.sin(mid)
+        out[w, 2] = v + dt * 0.0
+        out[w, 3] = _wrap(alpha + dt * omega)
+        out[w, 4] = omega + dt * 0.0
+        reached[w] = math.hypot(goal[w, 0] - out[w, 0], goal[w, 1] - out[w, 1]) <= tolerance
+
+
+def navigator_advance(
+    state: np.ndarray, goal_m: np.ndarray, params: WorldParams
+) -> tuple[np.ndarray, np.ndarray]:
+    """``navigator.navigator_step`` and ``goal_reached`` of the new state in one pass (they are
+    its specification and the test's reference): the next state (W, 5) and reached (W,)."""
+    bearing = np.arctan2(goal_m[:, 1] - state[:, 1], goal_m[:, 0] - state[:, 0])
+    out, reached = np.empty_like(state), np.empty(state.shape[0], dtype=bool)
+    _navigator_kernel(
+        state,
+        goal_m,
+        bearing,
+        params.dt_s,
+        params.nav_a_max_mps2 * params.dt_s,
+        params.nav_v_max_mps,
+        params.nav_heading_gain,
+        params.nav_omega_max_radps,
+        params.nav_goal_tolerance_m,
+        out,
+        reached,
+    )
+    return out, reached

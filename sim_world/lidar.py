@@ -49,13 +49,15 @@ def _cast_robot(
     pos, heading, obs_c, obs_r, body_r, w, i, angle_min, inc, n_beams, range_max, out
 ):  # pragma: no cover - jit
     """True ranges of robot ``i`` of world ``w`` into ``out[w, i]``: only the beams inside the
-    angular span of each disc in range are cast."""
+    angular span of each disc in range are cast. Returns the first and last beam cast
+    ((n_beams, -1) if none): every beam outside them reads +inf."""
     n_robots = heading.shape[1]
     n_obs = obs_r.shape[1]
     two_pi = 2.0 * math.pi
     ox, oy, h = pos[w, i, 0], pos[w, i, 1], heading[w, i]
     for b in range(n_beams):
         out[w, i, b] = math.inf
+    first, last = n_beams, -1
     for d in range(n_obs + n_robots):
         if d < n_obs:
             cx, cy, r = obs_c[w, d, 0], obs_c[w, d, 1], obs_r[w, d]
@@ -73,6 +75,7 @@ def _cast_robot(
         if dist <= r:
             for b in range(n_beams):
                 out[w, i, b] = 0.0
+            first, last = 0, n_beams - 1
             continue
         half = math.asin(r / dist)  # angular half-width of the disc
         lo = (math.atan2(dy, dx) - h - half - angle_min) % two_pi
@@ -80,11 +83,14 @@ def _cast_robot(
         for shift in (0.0, two_pi):
             b0 = max(0, int(math.ceil((lo - shift) / inc)))
             b1 = min(n_beams - 1, int(math.floor((hi - shift) / inc)))
+            if b0 <= b1:
+                first, last = min(first, b0), max(last, b1)
             for b in range(b0, b1 + 1):
                 a = h + (angle_min + inc * b)
                 t = _ray_disc_jit(ox, oy, math.cos(a), math.sin(a), cx, cy, r)
                 if t < out[w, i, b] and t < range_max:
                     out[w, i, b] = t
+    return first, last
 
 
 @numba.njit(parallel=True, cache=True)
@@ -132,14 +138,17 @@ def _scan_kernel(
     for w in numba.prange(n_worlds):
         k = cursor[w]
         for i in range(n_robots):
-            _cast_robot(
+            first, last = _cast_robot(
                 pos, heading, obs_c, obs_r, body_r, w, i, angle_min, inc, n_beams, range_max, out
             )
-            for b in range(n_beams):
+            for b in range(first, last + 1):  # the rest read +inf: no returns, no draws
                 t = out[w, i, b]
                 if t < range_max:
-                    t = max(t + noise_std * pool[w, k], range_min)
-                    k += 1
+                    if noise_std > 0.0:  # else no draw: max(t + 0 x draw, range_min) is this
+                        t = max(t + noise_std * pool[w, k], range_min)
+                        k += 1
+                    else:
+                        t = max(t, range_min)
                 out[w, i, b] = np.float32(t) if t < range_max else math.inf
         cursor[w] = k
 
@@ -155,10 +164,10 @@ def _scene(
     """The kernels' leading arguments (those of ``_cast_robot`` but the robot and ``out``), as
     contiguous float64 arrays and floats."""
     return (
-        np.ascontiguousarray(pos_m, dtype=np.float64),
-        np.ascontiguousarray(heading_rad, dtype=np.float64),
-        np.ascontiguousarray(obs_centre_m, dtype=np.float64),
-        np.ascontiguousarray(obs_radius_m, dtype=np.float64),
+        np.asarray(pos_m, dtype=np.float64),
+        np.asarray(heading_rad, dtype=np.float64),
+        np.asarray(obs_centre_m, dtype=np.float64),
+        np.asarray(obs_radius_m, dtype=np.float64),
         float(body_radius_m),
         geom.angle_min_rad,
         geom.angle_increment_rad,
@@ -182,7 +191,8 @@ def scan(
     world's next entries, in robot-then-beam order), rounded to float32 as a LaserScan carries
     them, so offline and ROS runs read the same numbers. Arguments as for ``cast``."""
     n_robots = heading_rad.shape[1]
-    pool.reserve(n_robots * geom.n_beams)
+    if noise_std_m > 0.0:
+        pool.reserve(n_robots * geom.n_beams)
     out = np.empty((*heading_rad.shape, geom.n_beams))
     _scan_kernel(
         *_scene(pos_m, heading_rad, obs_centre_m, obs_radius_m, body_radius_m, geom),

@@ -8,13 +8,15 @@ is ``nav_heading_gain * heading error`` clipped to ``nav_omega_max`` (docs/WORLD
 from __future__ import annotations
 
 import math
-from typing import Iterable, Sequence
+from typing import Callable, Iterable, Sequence
 
 import numpy as np
 
 from sim_world.dynamics import ALPHA, OMEGA, V, X, Y, unicycle_step, wrap_angle
 from sim_world.params import WorldParams
 from sim_world.scenario import next_goal
+
+Advance = Callable[[np.ndarray, np.ndarray, WorldParams], tuple[np.ndarray, np.ndarray]]
 
 
 def navigator_step(state: np.ndarray, goal_m: np.ndarray, params: WorldParams) -> np.ndarray:
@@ -66,11 +68,17 @@ class Navigators:
                 self.params, rng, self.state[w, [X, Y]], self.state[w, ALPHA]
             )
 
-    def step(self) -> np.ndarray:
+    def step(self, advance: Advance | None = None) -> np.ndarray:
         """Advance every world one dt; a world that reaches its goal draws the next one.
-        Returns the new state (W, 5)."""
-        self.state = navigator_step(self.state, self.goal_m, self.params)
-        for w in np.flatnonzero(goal_reached(self.state, self.goal_m, self.params)):
+        ``advance(state, goal, params) -> (state, reached)`` is ``navigator_step`` and
+        ``goal_reached`` (default) or the jitted ``kernels.navigator_advance``. Returns the new
+        state (W, 5)."""
+        if advance is None:
+            self.state = navigator_step(self.state, self.goal_m, self.params)
+            reached = goal_reached(self.state, self.goal_m, self.params)
+        else:
+            self.state, reached = advance(self.state, self.goal_m, self.params)
+        for w in np.flatnonzero(reached):
             self.goal_m[w] = next_goal(
                 self.params, self._rngs[w], self.goal_m[w], self.state[w, ALPHA]
             )

@@ -31,7 +31,8 @@ class BlockNormal:
         self._gens = generators
         self._shape = shape
         self._block = block
-        self._buf = np.empty((len(generators), block, *shape))  # (n_worlds, block, *shape)
+        self._buf = np.empty((block, len(generators), *shape))  # (block, n_worlds, *shape)
+        self._world = np.empty((block, *shape))  # (block, *shape) one world's block, drawn
         self._next = block
 
     def reseed(self, world: int, generator: np.random.Generator) -> None:
@@ -39,17 +40,38 @@ class BlockNormal:
         drawn from it now, so its draws are the new stream's in order, as for a fresh world."""
         self._gens[world] = generator
         if self._next < self._block:
-            generator.standard_normal(out=self._buf[world, self._next :])
+            rest = self._world[: self._block - self._next]
+            generator.standard_normal(out=rest)
+            self._buf[self._next :, world] = rest
 
     def draw(self) -> np.ndarray:
-        """Next step's draws, ``(n_worlds, *shape)``."""
+        """Next step's draws, ``(n_worlds, *shape)``, contiguous."""
         if self._next == self._block:
             for w, g in enumerate(self._gens):
-                g.standard_normal(out=self._buf[w])
+                g.standard_normal(out=self._world)  # each world's steps in order, as numpy's
+                self._buf[:, w] = self._world
             self._next = 0
-        out = self._buf[:, self._next]
+        out = self._buf[self._next]
         self._next += 1
         return out
+
+
+class Zeros:
+    """The draws of a noise whose std devs are all 0: zeros, and nothing drawn.
+
+    Every world's streams are its own, so leaving one untouched changes no other draw, and
+    0 x a draw is exactly 0: the world is bit for bit the one that drew and scaled them.
+    """
+
+    def __init__(self, n_worlds: int, shape: tuple[int, ...]) -> None:
+        self._zeros = np.zeros((n_worlds, *shape))  # (n_worlds, *shape)
+        self._zeros.flags.writeable = False
+
+    def reseed(self, world: int, generator: np.random.Generator) -> None:
+        """Nothing to reseed: no draw is ever taken."""
+
+    def draw(self) -> np.ndarray:
+        return self._zeros
 
 
 class NormalPool:

@@ -89,10 +89,15 @@ def respawn_obstacle(
             c, r, followers_m, params.d_risk_m
         ):
             return c, r
-    raise ValueError(
-        f"no obstacle respawns in {MAX_TRIES} draws: the {2 * hw:g} m square (area_half_width_m) "
-        f"has no point respawn_ahead_m = {params.respawn_ahead_m:g} m ahead of the navigator "
-        f"and d_risk_m = {params.d_risk_m:g} m clear of the followers"
+    raise ValueError(respawn_failure(params))
+
+
+def respawn_failure(params: WorldParams) -> str:
+    """Why no obstacle respawned within ``MAX_TRIES`` draws."""
+    return (
+        f"no obstacle respawns in {MAX_TRIES} draws: the {2 * params.area_half_width_m:g} m "
+        f"square (area_half_width_m) has no point respawn_ahead_m = {params.respawn_ahead_m:g} m "
+        f"ahead of the navigator and d_risk_m = {params.d_risk_m:g} m clear of the followers"
     )
 
 

@@ -13,13 +13,29 @@ import numpy as np
 
 from sim_world import lidar, scenario
 from sim_world.beams import BeamGeometry
+from sim_world.bitgen import addresses
 from sim_world.contact import obstacle_clearance
 from sim_world.dynamics import ALPHA, X, Y
-from sim_world.kernels import follower_step, measure_agents, resolve_contacts
+from sim_world.kernels import (
+    follower_step,
+    measure_agents,
+    navigator_advance,
+    resolve_contacts,
+    respawn_obstacles,
+)
 from sim_world.navigator import Navigators
 from sim_world.params import WorldParams
-from sim_world.rng import BlockNormal, NormalPool, world_generators
+from sim_world.rng import BlockNormal, NormalPool, Zeros, world_generators
 from sim_world.sensing import Measurements
+
+
+def block_normal(
+    gens: list[dict[str, np.random.Generator]], stream: str, shape: tuple[int, ...], noisy: bool
+) -> BlockNormal | Zeros:
+    """The per-step draws of ``stream`` in every world, or ``Zeros`` where its noise is off."""
+    if noisy:
+        return BlockNormal([g[stream] for g in gens], shape)
+    return Zeros(len(gens), shape)
 
 
 class World:
@@ -35,10 +51,16 @@ class World:
         self._noise_std = params.noise_scale * np.sqrt(params.process_noise_cov)  # (5,)
         gens = [world_generators(s) for s in self.seeds]
         self._scenario_rng = [g["scenario"] for g in gens]
+        self._scenario_bits = addresses(self._scenario_rng)  # (W, 2) for the jitted respawns
         self.navigators = Navigators(p, [g["navigator"] for g in gens])
-        self._process = BlockNormal([g["process"] for g in gens], (F, 5))
+        self._process = block_normal(gens, "process", (F, 5), np.any(self._noise_std > 0))
         self._lidar = NormalPool([g["lidar"] for g in gens])
-        self._sensing = BlockNormal([g["sensing"] for g in gens], (F, 2 * (F + 1) + 1))
+        self._sensing = block_normal(
+            gens,
+            "sensing",
+            (F, 2 * (F + 1) + 1),
+            p.range_noise_std_m > 0 or p.bearing_noise_std_rad > 0,
+        )
         self.nav_state = self.navigators.state.copy()  # (W, 5) navigator [x, y, v, alpha, omega]
         self.state = np.zeros((W, F, 5))  # (W, F, 5) followers
         self.obs_centre_m = np.zeros((W, p.obstacles_max, 2))  # (W, O, 2)
@@ -81,6 +103,7 @@ class World:
         gens = [world_generators(self.seeds[w]) for w in worlds]
         for w, g in zip(worlds, gens):
             self._scenario_rng[w] = g["scenario"]
+            self._scenario_bits[w] = addresses([g["scenario"]])[0]
             self._process.reseed(w, g["process"])
             self._lidar.reseed(w, g["lidar"])
             self._sensing.reseed(w, g["sensing"])
@@ -130,23 +153,20 @@ class World:
             p.omega_max_radps,
         )
         if nav_state is None:
-            nav_state = self.navigators.step()
+            nav_state = self.navigators.step(navigator_advance)
         self.nav_state = np.array(nav_state, dtype=np.float64)
         self.obstacle_contact, self.pair_contact = resolve_contacts(
             self.state, self.obs_centre_m, self.obs_radius_m, p.body_radius_m
         )
         self.contact = self.obstacle_contact | self.pair_contact
-        out = scenario.outside_square(
-            self.obs_centre_m, self.obs_radius_m, self.nav_state[:, :2], p.area_half_width_m
+        respawn_obstacles(
+            p,
+            self._scenario_bits,
+            self.obs_centre_m,
+            self.obs_radius_m,
+            self.nav_state,
+            self.state[..., :2],
         )
-        for w, o in zip(*np.nonzero(out)):
-            self.obs_centre_m[w, o], self.obs_radius_m[w, o] = scenario.respawn_obstacle(
-                p,
-                self._scenario_rng[w],
-                self.nav_state[w, :2],
-                self.nav_state[w, ALPHA],
-                self.state[w, :, :2],
-            )
         return self.contact
 
     @property

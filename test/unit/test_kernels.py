@@ -67,3 +67,83 @@ def test_measure_agents_is_the_numpy_specification():
     assert set(fast) == set(expected)
     for k in expected:
         assert np.array_equal(fast[k], expected[k], equal_nan=True), k
+
+
+def _bits(rng: np.random.Generator) -> tuple:
+    return tuple(sorted(rng.bit_generator.state["state"].items()))
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_respawn_obstacles_is_the_numpy_specification(seed):
+    """Draw for draw from each world's own Generator: the same obstacles, and every stream left
+    where the numpy loop leaves it."""
+    from sim_world import scenario
+    from sim_world.bitgen import addresses
+
+    rng = np.random.default_rng(seed)
+    W, F, n_obs = 100, 4, 5
+    nav = np.zeros((W, 5))
+    nav[:, :2] = rng.uniform(-20.0, 20.0, size=(W, 2))
+    nav[:, 3] = rng.uniform(-np.pi, np.pi, size=W)
+    followers = nav[:, None, :2] + rng.uniform(-2.0, 2.0, size=(W, F, 2))
+    centres = nav[:, None, :2] + rng.uniform(-9.0, 9.0, size=(W, n_obs, 2))  # some outside
+    radii = np.where(rng.random((W, n_obs)) < 0.2, 0.0, rng.uniform(0.1, 0.5, size=(W, n_obs)))
+    expected_c, expected_r = centres.copy(), radii.copy()
+    spec_rngs = [np.random.default_rng(1000 + w) for w in range(W)]
+    out = scenario.outside_square(centres, radii, nav[:, :2], P.area_half_width_m)
+    assert 5 < out.sum() < out.size  # the case respawns some, not all
+    for w, o in zip(*np.nonzero(out)):
+        expected_c[w, o], expected_r[w, o] = scenario.respawn_obstacle(
+            P, spec_rngs[w], nav[w, :2], nav[w, 3], followers[w]
+        )
+    fast_rngs = [np.random.default_rng(1000 + w) for w in range(W)]
+    kernels.respawn_obstacles(P, addresses(fast_rngs), centres, radii, nav, followers)
+    assert np.array_equal(centres, expected_c) and np.array_equal(radii, expected_r)
+    assert [_bits(g) for g in fast_rngs] == [_bits(g) for g in spec_rngs]
+
+
+def test_respawn_obstacles_refuses_impossible_placements():
+    from sim_world.bitgen import addresses
+
+    far = WorldParams(area_half_width_m=3.0, respawn_ahead_m=5.0)  # 5 m > the square's corner
+    centres, radii = np.full((2, 1, 2), 10.0), np.full((2, 1), 0.3)
+    centres[0] = 0.0  # world 0 keeps its obstacle; world 1 cannot replace its own
+    with pytest.raises(ValueError, match="world 1: no obstacle respawns .* respawn_ahead_m = 5 m"):
+        kernels.respawn_obstacles(
+            far,
+            addresses([np.random.default_rng(s) for s in range(2)]),
+            centres,
+            radii,
+            np.zeros((2, 5)),
+            np.zeros((2, 4, 2)),
+        )
+
+
+def test_navigator_advance_is_the_numpy_specification():
+    from sim_world.navigator import goal_reached, navigator_step
+
+    rng = np.random.default_rng(3)
+    W = 400
+    state = np.zeros((W, 5))
+    state[:, :2] = rng.uniform(-5.0, 5.0, size=(W, 2))
+    state[:, 2] = rng.uniform(0.0, P.nav_v_max_mps, size=W)
+    state[:, 3] = rng.uniform(-np.pi, np.pi, size=W)
+    goal = state[:, :2] + rng.uniform(-1.0, 1.0, size=(W, 2))
+    goal[:50] = state[:50, :2]  # on the goal already: reached, zero heading error
+    expected = navigator_step(state, goal, P)
+    fast, reached = kernels.navigator_advance(state, goal, P)
+    assert np.array_equal(fast, expected)
+    assert np.array_equal(reached, goal_reached(expected, goal, P))
+    assert reached.any() and not reached.all()
+
+
+def test_wrap_is_wrap_angle_bit_for_bit():
+    from sim_world.dynamics import wrap_angle
+
+    rng = np.random.default_rng(4)
+    edges = [0.0, -0.0, np.pi, -np.pi, 2 * np.pi, -2 * np.pi, 3 * np.pi, 1e-300, -1e-300, 1e9]
+    angles = np.concatenate([edges, rng.normal(scale=4.0, size=10_000), [np.nan, np.inf]])
+    fast = np.array([kernels._wrap(a) for a in angles])
+    with np.errstate(invalid="ignore"):  # mod(inf): nan, as the kernel gives
+        expected = wrap_angle(angles)
+    assert np.array_equal(fast, expected, equal_nan=True)

@@ -17,6 +17,7 @@ SWEEP_ONLY = {"ray"}
 PYTHON_KEYS = {
     "numpy": "python3-numpy",
     "numba": "python3-numba",
+    "llvmlite": "python3-llvmlite",  # numba's compiler; sim_world/bitgen.py emits a call with it
     "yaml": "python3-yaml",
     "matplotlib": "python3-matplotlib",
     "PIL": "python3-pil",

@@ -50,6 +50,31 @@ def run_world(world: World, accel: np.ndarray) -> list[tuple]:
     return out
 
 
+def test_a_noise_that_is_off_draws_nothing_and_changes_nothing(monkeypatch):
+    """Noiseless process and sensing (and a noiseless lidar) skip their draws; the run is bit
+    for bit the one that draws and scales them by 0."""
+    import sim_world.world as world_module
+    from sim_world.rng import BlockNormal, Zeros
+
+    quiet = WorldParams(noise_scale=0.0, lidar_noise_std_m=0.0)
+    accel = np.random.default_rng(1).uniform(-0.3, 0.3, size=(300, 3, P.n_followers, 2))
+    skipping = World(quiet, [4, 5, 6])
+    assert isinstance(skipping._process, Zeros) and isinstance(skipping._sensing, Zeros)
+    lidar_before = skipping._lidar.cursor.copy()
+    fast = run_world(skipping, accel)
+    assert np.array_equal(skipping._lidar.cursor, lidar_before)  # no lidar draw either
+    monkeypatch.setattr(
+        world_module,
+        "block_normal",
+        lambda gens, stream, shape, noisy: BlockNormal([g[stream] for g in gens], shape),
+    )
+    drawing = World(quiet, [4, 5, 6])
+    assert isinstance(drawing._process, BlockNormal)
+    for a, b in zip(fast, run_world(drawing, accel)):
+        for x, y in zip(a, b):
+            assert np.array_equal(x, y, equal_nan=True)
+
+
 def test_reset_at_restarts_only_those_worlds_as_new_worlds_of_their_seeds():
     rng = np.random.default_rng(0)
     F = P.n_followers
