@@ -4,7 +4,7 @@ sim_world:
   ros__parameters:
     world_seed: 0
     steps: 0
-    executor: single
+    executor: events
     mode: lockstep
     lockstep_deadline_s: 2.0
     command_interface: accel

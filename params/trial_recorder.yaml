@@ -3,5 +3,5 @@
 trial_recorder:
   ros__parameters:
     bag_path: ""
-    executor: single
+    executor: events
     flush_every_s: 0.5

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from array import array
 
 import numpy as np
 from builtin_interfaces.msg import Time
@@ -65,7 +66,9 @@ def ranges_to_scan(
     msg.angle_max = geom.angle_min_rad + geom.angle_increment_rad * (geom.n_beams - 1)
     msg.scan_time, msg.time_increment = scan_time_s, 0.0
     msg.range_min, msg.range_max = geom.range_min_m, geom.range_max_m
-    msg.ranges = np.asarray(ranges_m, dtype=np.float32).tolist()
+    # an array.array skips the message setter's per-element checks (a list of 120 is checked
+    # float by float in Python)
+    msg.ranges = array("f", np.asarray(ranges_m, dtype=np.float32).tobytes())
     return msg
 
 
@@ -129,7 +132,7 @@ def to_cloud(rows: np.ndarray, t: Time, frame: str) -> PointCloud2:
     msg.is_bigendian, msg.is_dense = False, True
     msg.point_step = rows.dtype.itemsize
     msg.row_step = msg.point_step * len(rows)
-    msg.data = cloud.pack(rows)
+    msg.data = array("B", cloud.pack(rows))  # as the ranges: no per-byte checks
     return msg
 
 

@@ -196,8 +196,14 @@ class FollowerControllerNode(Node):
                     self.compute(t_ns)
 
     def age_now_ns(self) -> int:
-        """Now on the clock the inputs' ages are measured with."""
-        return (self.age_clock or self.get_clock()).now().nanoseconds
+        """Now on the clock the inputs' ages are measured with: the steady clock
+        (CLOCK_MONOTONIC, rcutils' steady time, read without building an rclpy Time: this is
+        called for every message), or the node's in lockstep."""
+        return (
+            time.monotonic_ns()
+            if self.age_clock is not None
+            else self.get_clock().now().nanoseconds
+        )
 
     def age_s(self, name: str, now_ns: int) -> float:
         return (now_ns - self.latest[name][1]) * 1e-9

@@ -17,10 +17,11 @@ def check_executor(value: str) -> None:
 
 def executor_spec(default: str):
     """A node's rclpy executor. The SingleThreadedExecutor rebuilds its wait set in Python on
-    every wake: in the 16-follower real-time trial the recorder took 36 % of a core on it and
-    10-13 % on the EventsExecutor (docs/PERFORMANCE.md). The simulator and the recorder stay on
-    the SingleThreadedExecutor by default: on the EventsExecutor one fresh-clone test run
-    failed three trial tests, not understood yet."""
+    every wake: in the 16-follower real-time trial the recorder took 33 % of a core on it
+    (81 % of that in the wait set, py-spy) and 13 % on the EventsExecutor, the simulator 32 and
+    27 % (docs/PERFORMANCE.md). The three default to the EventsExecutor; 'single' is there
+    should the experimental one misbehave (in session 8 one fresh-clone test run on it failed
+    three trial tests, never reproduced since)."""
     return spec(
         default,
         "rclpy executor: 'events' (EventsExecutor, experimental in Jazzy: an event queue in "
@@ -34,7 +35,7 @@ class SimNodeParams:
         0, "World seed: fixes obstacles, navigator goals and all noise", 0, 2**31 - 1
     )
     steps: int = spec(0, "Steps to run before the node exits (0 = run until shut down)", 0, 10**9)
-    executor: str = executor_spec("single")
+    executor: str = executor_spec("events")
     mode: str = spec(
         "lockstep",
         "'lockstep' (step when every controller answered) or 'realtime' (10 Hz wall clock)",
@@ -85,7 +86,7 @@ class RecorderNodeParams:
         "Directory of the rosbag2 bag to write (MCAP); must not exist; empty = "
         "trial_YYYY_MM_DD-HH_MM_SS in the working directory",
     )
-    executor: str = executor_spec("single")
+    executor: str = executor_spec("events")
     n_followers: int = spec(4, "Followers whose topics are recorded", 1, 32)
     flush_every_s: float = spec(
         0.5,

@@ -37,10 +37,8 @@ def check(agent: np.ndarray, bearing_rad: np.ndarray, n_agents: int) -> str | No
     reason = agents_problem(agent, 1, n_agents - 1)
     if reason:
         return reason
-    for j, b in zip(agent, bearing_rad):
-        if not np.isfinite(b):
-            return f"agent {j}: bearing {b} rad"
-    return None
+    bad = np.flatnonzero(~np.isfinite(bearing_rad))
+    return f"agent {agent[bad[0]]}: bearing {bearing_rad[bad[0]]} rad" if len(bad) else None
 
 
 def read(msg, n_agents: int) -> tuple[tuple | None, str | None]:

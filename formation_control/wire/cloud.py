@@ -9,6 +9,8 @@ rclpy's messages and rosbags' both work; building one is the node's job (``to_cl
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 
 # sensor_msgs/PointField datatypes by numpy dtype kind and size
@@ -28,13 +30,18 @@ class WireError(ValueError):
     """A message that is not the format it was sent as; the text is the reason, one line."""
 
 
-def fields(dtype: np.dtype) -> list[tuple[str, int, int, int]]:
-    """(name, offset [bytes], PointField datatype, count) of each column."""
+@functools.lru_cache(maxsize=None)
+def _fields(dtype: np.dtype) -> tuple[tuple[str, int, int, int], ...]:
     out = []
     for name in dtype.names:
         sub, offset = dtype.fields[name][:2]
         out.append((name, offset, DATATYPES[(sub.kind, sub.itemsize)], 1))
-    return out
+    return tuple(out)
+
+
+def fields(dtype: np.dtype) -> list[tuple[str, int, int, int]]:
+    """(name, offset [bytes], PointField datatype, count) of each column."""
+    return list(_fields(dtype))
 
 
 def pack(rows: np.ndarray) -> bytes:
@@ -45,7 +52,7 @@ def pack(rows: np.ndarray) -> bytes:
 def unpack(msg, dtype: np.dtype) -> np.ndarray:
     """The rows (N,) of a PointCloud2 ``msg`` of format ``dtype``; WireError if it is not."""
     got = [(f.name, int(f.offset), int(f.datatype), int(f.count)) for f in msg.fields]
-    want = fields(dtype)
+    want = _fields(dtype)
     if [g[0] for g in got] != [w[0] for w in want]:
         names = ", ".join(g[0] for g in got) or "none"
         raise WireError(f"fields {names} are not {', '.join(dtype.names)}")
@@ -71,9 +78,10 @@ def agents_problem(agent: np.ndarray, first: int, last: int) -> str | None:
     bad = agent[(agent < first) | (agent > last)]
     if len(bad):
         return f"agent {bad[0]} does not exist ({first}..{last})"
-    ids, counts = np.unique(agent, return_counts=True)
-    if np.any(counts > 1):
-        return f"agent {ids[counts > 1][0]} appears twice"
+    counts = np.bincount(agent - first, minlength=last - first + 1)  # within first..last now
+    twice = np.flatnonzero(counts > 1)
+    if len(twice):
+        return f"agent {twice[0] + first} appears twice"
     return None
 
 

@@ -50,12 +50,15 @@ def check(
     reason = agents_problem(agent, 0, n_agents - 1)
     if reason:
         return reason
-    for j, r, b in zip(agent, range_m, bearing_rad):
-        if not (np.isfinite(r) and r >= 0.0):
-            return f"agent {j}: range {r} m"
-        if not np.isfinite(b):
-            return f"agent {j}: bearing {b} rad"
-    return None
+    bad = np.flatnonzero(~(np.isfinite(range_m) & (range_m >= 0.0)) | ~np.isfinite(bearing_rad))
+    if not len(bad):
+        return None
+    j, r, b = agent[bad[0]], range_m[bad[0]], bearing_rad[bad[0]]
+    return (
+        f"agent {j}: range {r} m"
+        if not (np.isfinite(r) and r >= 0.0)
+        else f"agent {j}: bearing {b} rad"
+    )
 
 
 def read(msg, n_agents: int) -> tuple[tuple | None, str | None]:
