@@ -120,7 +120,9 @@ class OnnxPolicy:
             raise ModelError(f"cannot load {path}: {str(exc).splitlines()[0]}") from None
         stamped = self.session.get_modelmeta().custom_metadata_map  # {} before the stamp
         action = self.config["action"]
-        for key, said in actor_metadata(action["head"], action["residual_scale"]).items():
+        # models exported before residual policies say no residual_scale: theirs is 0
+        scale = action.get("residual_scale", 0.0)
+        for key, said in actor_metadata(action["head"], scale).items():
             if key in stamped and stamped[key] != said:
                 raise ModelError(
                     f"{path} was exported with {key} {stamped[key]}, "

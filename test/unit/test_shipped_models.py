@@ -2,6 +2,7 @@
 were trained by one recipe (only the avoidance cost differs); so were the other seeds."""
 
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -12,6 +13,23 @@ from formation_control.policy.models import shipped_model_dir
 from formation_control.policy.observer import N_NEIGHBOURS
 from formation_control.policy.onnx_policy import OnnxPolicy
 from sim_world.params import WorldParams
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+MODEL_DIRS = sorted(
+    str(d.parent.relative_to(ROOT)) for d in (ROOT / "models").rglob("policy.json")
+)
+
+
+@pytest.mark.parametrize("model", MODEL_DIRS)
+def test_every_model_in_the_repository_loads_and_acts(model):
+    """Shipped, other seeds and the previous policy alike: what docs/RESULTS.md evaluates (a
+    policy.json from before residual policies has no residual_scale, and must still load)."""
+    p = WorldParams()
+    policy = OnnxPolicy(ROOT / model, p.a_max_mps2, p.beta_max_radps2)
+    out = policy(np.zeros((2, policy.width), np.float32))
+    assert out.shape == (2, 2) and np.all(np.isfinite(out))
 
 
 @pytest.mark.parametrize("cost", COSTS)
