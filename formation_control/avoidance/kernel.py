@@ -195,6 +195,7 @@ class LoopCylinders:
         p = self.p
         self._run(
             ranges,
+            np.any(ranges < p.detect_range_m, axis=-1),
             self.order,
             self.cos,
             self.sin,
@@ -214,6 +215,7 @@ class LoopCylinders:
     @staticmethod
     def _run(
         ranges,
+        near,
         order,
         cs,
         sn,
@@ -233,6 +235,11 @@ class LoopCylinders:
     ) -> None:
         for w in range(ranges.shape[0]):
             for f in range(ranges.shape[1]):
+                if not near[w, f]:  # no reading within detect: what robot_cylinders gives then
+                    valid[w, f], fitted[w, f] = False, False
+                    start[w, f], end[w, f] = 0, order.shape[1] - 1
+                    centre[w, f], radius[w, f], rays[w, f] = 0.0, 0.0, 0.0
+                    continue
                 robot_cylinders(
                     ranges[w, f],
                     order,

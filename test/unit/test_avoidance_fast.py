@@ -6,7 +6,7 @@ import pytest
 from formation_control.avoidance.cylinder import virtual_cylinders
 from formation_control.avoidance.fast import FastCylinders
 from formation_control.avoidance.intervals import find_intervals
-from formation_control.avoidance.kernel import LoopCylinders
+from formation_control.avoidance.kernel import LoopCylinders, robot_cylinders
 from formation_control.avoidance.params import AvoidanceParams
 from sim_world.lidar import BeamGeometry, cast, finalize_returns
 
@@ -43,3 +43,45 @@ def test_loop_paths_equal_reference(path, fit, gap, seed):
     assert np.allclose(fast.radius_m, ref.radius_m, atol=1e-7)
     assert np.allclose(fast.rays, ref.rays, atol=1e-9)
     assert v.sum() > 100
+
+
+@pytest.mark.parametrize("path", [FastCylinders, LoopCylinders], ids=["numba", "python"])
+def test_clear_scans_skip_the_kernel_with_its_outputs(path):
+    """A robot with no reading within the detect range skips ``robot_cylinders``, with every
+    output what the kernel itself gives it (start and end included); the others are
+    ``test_loop_paths_equal_reference``'s."""
+    p = AvoidanceParams(detect_range_m=0.7)
+    ranges = random_scans(3, n=300)
+    ranges[:100] = np.inf  # nothing seen
+    ranges[100:150] = np.where(np.isfinite(ranges[100:150]), 1.5, np.inf)  # only beyond 0.7 m
+    iv, cyl = path(GEOM.angles_rad, p)(ranges)
+    tables = LoopCylinders(GEOM.angles_rad, p)
+    clear = ~np.any(ranges < p.detect_range_m, axis=-1)  # (n, 2): the skipped robots
+    assert clear[:150].all() and not clear.all()
+    for w, f in zip(*np.nonzero(clear)):
+        out = (
+            np.empty(2, bool),
+            np.empty(2, np.int64),
+            np.empty(2, np.int64),
+            np.empty((2, 2)),
+            np.empty(2),
+            np.empty((2, 3, 2)),
+            np.empty(2, bool),
+        )
+        robot_cylinders(
+            ranges[w, f],
+            tables.order,
+            tables.cos,
+            tables.sin,
+            tables.i0,
+            p.detect_range_m,
+            p.gap_beams,
+            p.circle_fit == "lsq",
+            p.default_radius_m,
+            p.max_radius_m,
+            *out,
+        )
+        got = (iv.valid, iv.start, iv.end, cyl.centre_m, cyl.radius_m, cyl.rays, cyl.fitted)
+        for a, b in zip(got, out):
+            assert np.array_equal(a[w, f], b), (w, f)
+    assert not iv.valid[:150].any() and iv.valid[150:].any()
