@@ -471,7 +471,14 @@ def build_parser() -> argparse.ArgumentParser:
         "formation_radius_m circle (default 4; 1-32)",
     )
     demo.add_argument(
-        "--steps", type=int, default=1000, help="simulator steps, in either mode (default 1000)"
+        "--steps",
+        type=ranged(
+            int,
+            ParamSpec("simulator steps", 1, param_specs(SimNodeParams)["steps"][1].max),
+            "steps",
+        ),
+        default=1000,
+        help="simulator steps, in either mode (default 1000; at least 1: a demo ends)",
     )
     demo.add_argument("--seed", type=int, default=0, help="world seed (default 0)")
     demo.add_argument(

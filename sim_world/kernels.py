@@ -36,6 +36,17 @@ def _wrap(angle):  # pragma: no cover - jit
     return math.pi - r
 
 
+@numba.njit(cache=True, inline="always")
+def _chord(v, omega, dt):  # pragma: no cover - jit
+    """``unicycle_step``'s chord v dt sinc(omega dt / 2) and half turn omega dt / 2, in
+    numpy's operation order (np.sinc's eps at 0)."""
+    half_turn = 0.5 * omega * dt
+    arg = math.pi * (half_turn / math.pi)  # np.sinc's argument
+    if arg == 0.0:
+        arg = 2.220446049250313e-16  # np.sinc's eps
+    return v * dt * (math.sin(arg) / arg), half_turn
+
+
 @numba.njit(cache=True)
 def _advance_kernel(
     state, accel, normal, std, dt, a_max, beta_max, v_max, omega_max, out
@@ -53,11 +64,7 @@ def _advance_kernel(
             )
             a = min(max(accel[w, i, 0], -a_max), a_max)
             beta = min(max(accel[w, i, 1], -beta_max), beta_max)
-            half_turn = 0.5 * omega * dt
-            arg = math.pi * (half_turn / math.pi)  # np.sinc's argument
-            if arg == 0.0:
-                arg = 2.220446049250313e-16  # np.sinc's eps
-            chord = v * dt * (math.sin(arg) / arg)
+            chord, half_turn = _chord(v, omega, dt)
             mid = alpha + half_turn
             wx, wy = normal[w, i, 0] * std[0], normal[w, i, 1] * std[1]
             c, s = math.cos(alpha), math.sin(alpha)
@@ -364,11 +371,7 @@ def _navigator_kernel(
         err = _wrap(bearing[w] - alpha)
         v = min(v + dv, v_max)
         omega = min(max(gain * err, -omega_max), omega_max)
-        half_turn = 0.5 * omega * dt
-        arg = math.pi * (half_turn / math.pi)  # np.sinc's argument
-        if arg == 0.0:
-            arg = 2.220446049250313e-16  # np.sinc's eps
-        chord = v * dt * (math.sin(arg) / arg)
+        chord, half_turn = _chord(v, omega, dt)
         mid = alpha + half_turn
         out[w, 0] = x + chord * math.cos(mid)
         out[w, 1] = y + chord * math.sin(mid)

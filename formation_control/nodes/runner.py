@@ -28,12 +28,18 @@ def make_executor(kind: str) -> Executor:
     return EventsExecutor() if kind == "events" else SingleThreadedExecutor()
 
 
-def spin(node: Node, executor: Executor) -> None:
-    """``executor.spin_once`` in a loop until a stop request or an external shutdown (also:
-    in Jazzy, rclpy 7.1.5, ``EventsExecutor.spin()`` busy-loops a core after SIGINT)."""
+def spin(
+    node: Node, executor: Executor, exit_code_of: Callable[[Node], int | None] | None = None
+) -> int:
+    """``executor.spin_once`` in a loop until a stop request, an external shutdown or, if
+    given, ``exit_code_of(node)`` is not None (a node that ends itself: its code, else 0)
+    (also: in Jazzy, rclpy 7.1.5, ``EventsExecutor.spin()`` busy-loops a core after SIGINT)."""
     executor.add_node(node)
-    while rclpy.ok() and not STOP.received:
+    code = None
+    while rclpy.ok() and not STOP.received and code is None:
         executor.spin_once(timeout_sec=0.1)
+        code = exit_code_of(node) if exit_code_of is not None else None
+    return code or 0
 
 
 def run_node(
@@ -42,9 +48,11 @@ def run_node(
     args: list[str] | None = None,
     before_destroy: Callable[[Node], None] | None = None,
     executor_of: Callable[[Node], Executor] | None = None,
+    exit_code_of: Callable[[Node], int | None] | None = None,
 ) -> None:
     """Spin a node until SIGINT/SIGTERM (``STOP``) or shutdown, on ``executor_of(node)`` if
-    given, else a SingleThreadedExecutor; exit 0 then, whatever the signals.
+    given, else a SingleThreadedExecutor; exit 0 then, whatever the signals. A node that ends
+    itself sets what ``exit_code_of(node)`` reads (not None), and the process exits with it.
 
     Exit 2 with a one-line reason on a bad parameter while starting (rclpy's range and type
     checks, or our ValueError, ModelError included), or with the code of a SystemExit the
@@ -68,7 +76,7 @@ def run_node(
             code = 2
         else:
             gc.freeze()
-            spin(node, executor)
+            code = spin(node, executor, exit_code_of)
     except ExternalShutdownException:
         pass
     except SystemExit as exc:

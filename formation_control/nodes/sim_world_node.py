@@ -107,6 +107,9 @@ class SimWorldNode(Node):
                 Bool, "/trial_recorder/ready", self.on_recorder_ready, LATCHED
             )
         self._started = False
+        # set by a callback to end the run with this exit code (an exception raised in a
+        # callback would reach the EventsExecutor's error log as FATAL, not the spin loop)
+        self.exit_code: int | None = None
         self._t_publish = time.monotonic()
         period = 0.05 if self.p.mode == "lockstep" else self.world_params.dt_s
         self.timer = self.create_timer(period, self.on_timer)
@@ -164,7 +167,7 @@ class SimWorldNode(Node):
                 self.publish_step()
             elif time.monotonic() - self._t_publish > self.p.discovery_timeout_s:
                 self.get_logger().error("timed out waiting for controllers / navigator")
-                raise SystemExit(1)
+                self.exit_code = 1
             return
         if self.p.mode == "realtime":
             self.advance()
@@ -216,7 +219,8 @@ class SimWorldNode(Node):
                 f"done: {self.k} steps, {self.missed_deadlines} missed deadlines, "
                 f"{self.commandless} robot-steps without a new command"
             )
-            raise SystemExit(0)
+            self.exit_code = 0
+            return
         self.publish_step()
 
     def publish_step(self) -> None:
@@ -304,7 +308,11 @@ class SimWorldNode(Node):
 
 def main(args: list[str] | None = None) -> None:
     run_node(
-        SimWorldNode, "sim_world", args, executor_of=lambda node: make_executor(node.p.executor)
+        SimWorldNode,
+        "sim_world",
+        args,
+        executor_of=lambda node: make_executor(node.p.executor),
+        exit_code_of=lambda node: node.exit_code,
     )
 
 

@@ -78,3 +78,19 @@ def test_ctrl_c_stops_the_demo_quietly_with_a_closed_bag(tmp_path):
     assert (out / "bag" / "metadata.yaml").exists()
     for log in (out / "logs").iterdir():
         assert "Traceback" not in log.read_text(), log
+
+
+def test_a_simulator_left_alone_gives_up_with_exit_1_and_one_error():
+    """No controllers, no navigator: after discovery_timeout_s it says why and exits 1, from a
+    timer callback without an exception (the EventsExecutor would log one as FATAL)."""
+    sim = Path(sys.executable).with_name("sim_world")
+    proc = subprocess.run(
+        [str(sim), "--ros-args", "-p", "discovery_timeout_s:=1.0"],
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
+    out = proc.stdout + proc.stderr
+    assert proc.returncode == 1, out
+    assert "timed out waiting for controllers / navigator" in out
+    assert "FATAL" not in out and "Traceback" not in out, out

@@ -51,6 +51,7 @@ def test_bag_has_every_topic_with_consistent_counts(trial):
     done = [line for line in sim_log(bag).splitlines() if "done:" in line]
     # a lockstep deadline stepped a follower without its command: say so, not only the counts
     assert done and f"done: {STEPS} steps, 0 missed deadlines" in done[0], sim_log(bag)[-3000:]
+    assert "[FATAL]" not in sim_log(bag) and "[ERROR]" not in sim_log(bag), sim_log(bag)[-3000:]
     counts = data["counts"]
     for i in range(FOLLOWERS):
         # the simulator publishes sensors for steps 0..T-1; every one is answered by a command
