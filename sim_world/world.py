@@ -70,6 +70,17 @@ class World:
         self.pair_contact = np.zeros((W, F), dtype=bool)  # (W, F)
         self._place(range(W))
 
+    def __getstate__(self) -> dict:
+        """For copy and pickle: the respawn kernels' addresses point into this process's
+        generators, so a copy drops them and takes its own generators' (``__setstate__``)."""
+        state = self.__dict__.copy()
+        del state["_scenario_bits"]
+        return state
+
+    def __setstate__(self, state: dict) -> None:
+        self.__dict__.update(state)
+        self._scenario_bits = addresses(self._scenario_rng)
+
     def reset(self) -> None:
         """Start every world afresh from its seed: followers on their slots, at rest.
 

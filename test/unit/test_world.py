@@ -75,6 +75,22 @@ def test_a_noise_that_is_off_draws_nothing_and_changes_nothing(monkeypatch):
             assert np.array_equal(x, y, equal_nan=True)
 
 
+def test_a_copied_or_pickled_world_runs_on_as_the_original_from_its_own_streams():
+    """The jitted respawns draw through generator addresses: a copy must use its own."""
+    import copy
+    import pickle
+
+    accel = np.random.default_rng(2).uniform(-0.3, 0.3, size=(400, 2, P.n_followers, 2))
+    world = World(P, [3, 4])
+    run_world(world, accel[:50])
+    twins = [copy.deepcopy(world), pickle.loads(pickle.dumps(world))]
+    expected = run_world(world, accel[50:])  # the original first: a shared stream would show
+    for twin in twins:
+        for a, b in zip(expected, run_world(twin, accel[50:])):
+            for x, y in zip(a, b):
+                assert np.array_equal(x, y, equal_nan=True)
+
+
 def test_reset_at_restarts_only_those_worlds_as_new_worlds_of_their_seeds():
     rng = np.random.default_rng(0)
     F = P.n_followers
