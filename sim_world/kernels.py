@@ -3,7 +3,10 @@
 Each follows its numpy specification operation for operation, so results are bit-identical:
 ``follower_step`` = ``dynamics.clip_inputs`` -> ``unicycle_step`` -> ``+ process_noise`` ->
 ``apply_limits``; ``resolve_contacts`` = ``contact.resolve_contacts``; ``measure_agents`` =
-``sensing.measure_agents`` with the noise scaled inside. Distances use ``math.hypot``, which
+``sensing.measure_agents`` with the noise scaled inside; ``navigator_advance`` =
+``navigator.navigator_step`` + ``goal_reached``; ``respawn_obstacles`` =
+``scenario.outside_square`` + ``respawn_obstacle`` per obstacle out, drawing from each world's
+Generator (``bitgen``). Distances use ``math.hypot``, which
 numba takes from libm as ``np.hypot`` does; bearings still come from ``np.arctan2``, whose
 SIMD results differ from libm's ``atan2`` in the last bit on this machine. The tests compare
 each kernel with its specification. Kept apart from those modules so the controllers, which
