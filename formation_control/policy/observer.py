@@ -10,7 +10,8 @@ base controller (``stream-controller``) whose action ends the observation.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import json
+from dataclasses import asdict, dataclass
 
 import numpy as np
 
@@ -18,7 +19,7 @@ from formation_control.avoidance.cylinder import Cylinders
 from formation_control.avoidance.observation import build_observation, nearest_neighbours
 from formation_control.avoidance.params import AvoidanceParams
 from formation_control.avoidance.stream import StreamAvoidance
-from formation_control.controllers.stream import StreamController
+from formation_control.controllers.stream import StreamController, StreamControllerParams
 from formation_control.controllers.tracking import TrackingParams
 from formation_control.estimators import ErrorEstimator
 from formation_control.formation import FormationSetup
@@ -26,6 +27,20 @@ from sim_world.params import WorldParams
 from sim_world.sensing import Measurements
 
 N_NEIGHBOURS = 3  # K of the observation layout
+
+
+def observation_params() -> dict:
+    """The parameters that shape a policy's observation and, for a residual policy, its base
+    action: the avoidance's, the tracking law's and ``stream-controller``'s, as this code
+    builds them (the defaults). A model records those it was trained with (``policy.json``,
+    ``observation.params``) and is refused where they differ: changing one changes what every
+    policy sees and does, so it means retraining."""
+    params = {
+        "avoidance": asdict(AvoidanceParams()),
+        "tracking": asdict(TrackingParams()),
+        "stream_controller": asdict(StreamControllerParams()),
+    }
+    return json.loads(json.dumps(params))  # as policy.json holds them (tuples as lists)
 
 
 @dataclass

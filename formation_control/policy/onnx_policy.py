@@ -14,6 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from formation_control.avoidance.observation import OBS_LAYOUT_VERSION, obs_width
+from formation_control.policy.observer import observation_params
 
 POLICY_FORMAT = "formation_control.policy/1"
 MODEL_FILE, CONFIG_FILE = "actor.onnx", "policy.json"
@@ -87,10 +88,29 @@ def check_compatible(config: dict, a_max_mps2: float, beta_max_radps2: float) ->
         raise ModelError(
             f"model observation width {obs['width']} != {width} of layout v{OBS_LAYOUT_VERSION}"
         )
+    if "params" in obs:  # recorded since session 10; a model from before was trained on
+        # the defaults that test_shipped_models pins
+        problem = params_problem(obs["params"], observation_params())
+        if problem:
+            raise ModelError(f"{problem}: the model must be retrained for this code")
     act = config["action"]
     for name, ours in (("a_max_mps2", a_max_mps2), ("beta_max_radps2", beta_max_radps2)):
         if not math.isclose(act[name], ours, rel_tol=1e-6):
             raise ModelError(f"model trained for {name} = {act[name]}, this robot has {ours}")
+
+
+def params_problem(trained: dict, ours: dict) -> str | None:
+    """The first parameter (``group.name``) whose trained value is not this code's, as a
+    phrase, or None."""
+    for group in sorted(set(trained) | set(ours)):
+        a, b = trained.get(group, {}), ours.get(group, {})
+        for name in sorted(set(a) | set(b)):
+            if a.get(name) != b.get(name):
+                return (
+                    f"model trained with {group}.{name} = {a.get(name)!r}, "
+                    f"this code has {b.get(name)!r}"
+                )
+    return None
 
 
 def actor_metadata(head: str, residual_scale: float) -> dict[str, str]:

@@ -9,7 +9,7 @@ import numpy as np
 import torch
 
 from formation_control.avoidance.observation import OBS_LAYOUT_VERSION, obs_layout, obs_width
-from formation_control.policy.observer import N_NEIGHBOURS
+from formation_control.policy.observer import N_NEIGHBOURS, observation_params
 from formation_control.policy.onnx_policy import (
     BASE_CONTROLLER,
     CONFIG_FILE,
@@ -44,6 +44,7 @@ def policy_config(actor: Actor, world: WorldParams, training: dict, command: str
             "n_neighbours": N_NEIGHBOURS,
             "blocks": obs_layout(N_NEIGHBOURS, base is not None),
             "base": base,
+            "params": observation_params(),
         },
         "action": {
             "outputs": ["a_mps2", "beta_radps2"],

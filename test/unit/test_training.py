@@ -73,6 +73,26 @@ def test_torch_runtime_equals_onnx_runtime(tmp_path, head, residual_scale):
     assert runs[0].result() == pytest.approx(runs[1].result(), rel=1e-3, abs=1e-6)
 
 
+def test_a_model_records_its_observation_params_and_is_refused_where_they_differ(tmp_path):
+    """Changing a gain of the avoidance, the tracking law or stream-controller changes what a
+    policy sees (and a residual policy's base action): such a model must be retrained."""
+    from formation_control.policy.observer import observation_params
+
+    limits = WorldParams().a_max_mps2, WorldParams().beta_max_radps2
+    export_policy(
+        Actor(WIDTH, (8,), "tanh"), WorldParams(), tmp_path, {}, "test", np.random.default_rng(0)
+    )
+    config = json.loads((tmp_path / "policy.json").read_text())
+    assert config["observation"]["params"] == observation_params()
+    OnnxPolicy(tmp_path, *limits)  # as exported: loads
+    config["observation"]["params"]["tracking"]["k_speed"] = 3.0
+    (tmp_path / "policy.json").write_text(json.dumps(config))
+    said = "model trained with tracking.k_speed = 3.0, this code has 1.0: the model must be"
+    for runtime in (OnnxPolicy, TorchPolicy):
+        with pytest.raises(ModelError, match=said):
+            runtime(tmp_path, *limits)
+
+
 def test_torch_runtime_refuses_what_it_cannot_run(tmp_path):
     limits = WorldParams().a_max_mps2, WorldParams().beta_max_radps2
     with pytest.raises(ModelError, match="no torch actor at .*use actor_runtime 'onnx'"):
