@@ -1,0 +1,78 @@
+"""Held-out scan of ``stream-controller``'s gains (the residual policies' base): each gain set
+in each robustness cell, on worlds no evaluation or training uses.
+
+    python bench/scan_base_gains.py --sets '[{}, {"tracking": {"k_speed": 3.0}}]'
+
+A set overrides fields of ``TrackingParams`` ("tracking") and ``StreamControllerParams``
+("stream"); {} is the defaults. Prints one line per set: tracking error [m] and collision rate
+[%] per cell. Defaults: seeds 5000.. (held out: the evaluations use 0..99, training 10^6 and
+up, validation 900000..), 32 worlds x 1000 steps. A changed default means retraining every
+shipped policy (docs/TRAINING.md): this script only measures.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+
+from formation_control.controllers.stream import StreamController, StreamControllerParams
+from formation_control.controllers.tracking import TrackingParams
+from formation_control.profiles import cell_params
+from formation_control.robustness import ROBUSTNESS_CELLS
+from formation_control.rollout import run_episodes
+from sim_world.params import WorldParams
+
+HELD_OUT_SEED0 = 5000
+
+
+def scan(gains: dict, cell: str, seed0: int, n_worlds: int, steps: int) -> dict[str, float]:
+    """Metrics of ``stream-controller`` with ``gains`` in ``cell``."""
+    params = cell_params(WorldParams(), cell)
+    tracking = TrackingParams(**gains.get("tracking", {}))
+    stream = StreamControllerParams(**gains.get("stream", {}))
+
+    def make(setup):
+        return StreamController(
+            params,
+            setup.slots_m,
+            setup.beam_angles_rad,
+            gains=stream,
+            tracking=tracking,
+            formation_slots_m=setup.formation_slots_m,
+        )
+
+    metrics, _ = run_episodes(params, make, range(seed0, seed0 + n_worlds), steps)
+    return metrics.result()
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawTextHelpFormatter
+    )
+    parser.add_argument("--sets", default="[{}]", help="JSON list of gain sets (default: [{}])")
+    parser.add_argument(
+        "--cells", default=",".join(ROBUSTNESS_CELLS), help="comma-separated cells"
+    )
+    parser.add_argument("--seed0", type=int, default=HELD_OUT_SEED0, help="first world seed")
+    parser.add_argument("--worlds", type=int, default=32, help="worlds per cell (default 32)")
+    parser.add_argument("--steps", type=int, default=1000, help="steps per world (default 1000)")
+    args = parser.parse_args()
+    try:
+        sets = json.loads(args.sets)
+    except json.JSONDecodeError as exc:
+        parser.error(f"--sets is not JSON: {exc.msg}")
+    for gains in sets:
+        try:
+            TrackingParams(**gains.get("tracking", {}))
+            StreamControllerParams(**gains.get("stream", {}))
+        except (TypeError, AttributeError) as exc:
+            parser.error(f"gain set {json.dumps(gains)}: {exc}")
+        row = []
+        for cell in args.cells.split(","):
+            r = scan(gains, cell, args.seed0, args.worlds, args.steps)
+            row.append(f"{cell} {r['tracking_error_m']:.3f} m {r['collision_rate_pct']:.3f} %")
+        print(json.dumps(gains), "|", " | ".join(row), flush=True)
+
+
+if __name__ == "__main__":
+    main()
