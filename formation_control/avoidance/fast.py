@@ -38,16 +38,9 @@ def _kernel(
     n_w, n_f, _ = ranges.shape
     for a in numba.prange(n_w * n_f):
         w, f = a // n_f, a % n_f
-        if not near[w, f]:  # no reading within detect: what robot_cylinders gives then
-            valid[w, f, 0] = valid[w, f, 1] = fitted[w, f, 0] = fitted[w, f, 1] = False
-            start[w, f, 0] = start[w, f, 1] = 0
-            end[w, f, 0] = end[w, f, 1] = order.shape[1] - 1
-            centre[w, f] = 0.0
-            radius[w, f] = 0.0
-            rays[w, f] = 0.0
-            continue
         _robot(
             ranges[w, f],
+            near[w, f],
             order,
             cs,
             sn,

@@ -21,6 +21,7 @@ from formation_control.avoidance.params import AvoidanceParams
 
 def robot_cylinders(
     ranges,
+    near,
     order,
     cs,
     sn,
@@ -39,14 +40,20 @@ def robot_cylinders(
     fitted,
 ):  # pragma: no cover - also jitted
     """One robot's scan ``ranges`` (B,) -> per side: valid, start, end (2,), centre (2, 2),
-    radius (2,), rays (2, 3, 2), fitted (2,), written in place. ``order``, ``cs``, ``sn`` (2, S):
-    u-ordered front beams and their cos/sin; ``i0`` the first beam with u > 0."""
+    radius (2,), rays (2, 3, 2), fitted (2,), written in place. ``near``: some reading is within
+    ``detect`` (False: no interval on either side, found without the loops; the caller knows
+    it from one array operation over the batch). ``order``, ``cs``, ``sn`` (2, S): u-ordered
+    front beams and their cos/sin; ``i0`` the first beam with u > 0."""
     S = order.shape[1]
     r = np.empty((2, S))
     hit = np.zeros((2, S), dtype=np.bool_)
     filled = np.zeros((2, S), dtype=np.bool_)
     merged = np.zeros(2, dtype=np.bool_)
     for k in range(2):
+        valid[k] = False
+        start[k], end[k] = 0, S - 1
+        if not near:
+            continue
         for j in range(S):
             r[k, j] = ranges[order[k, j]]
             hit[k, j] = r[k, j] < detect
@@ -61,10 +68,9 @@ def robot_cylinders(
             if filled[k, j]:
                 s0 = j
                 break
-        valid[k] = s0 >= 0
-        start[k], end[k] = 0, S - 1
         if s0 < 0:
             continue
+        valid[k] = True
         s1 = S - 1
         for j in range(s0 + 1, S):
             if not filled[k, j]:
@@ -235,13 +241,9 @@ class LoopCylinders:
     ) -> None:
         for w in range(ranges.shape[0]):
             for f in range(ranges.shape[1]):
-                if not near[w, f]:  # no reading within detect: what robot_cylinders gives then
-                    valid[w, f], fitted[w, f] = False, False
-                    start[w, f], end[w, f] = 0, order.shape[1] - 1
-                    centre[w, f], radius[w, f], rays[w, f] = 0.0, 0.0, 0.0
-                    continue
                 robot_cylinders(
                     ranges[w, f],
+                    near[w, f],
                     order,
                     cs,
                     sn,

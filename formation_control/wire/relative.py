@@ -50,15 +50,14 @@ def check(
     reason = agents_problem(agent, 0, n_agents - 1)
     if reason:
         return reason
-    bad = np.flatnonzero(~(np.isfinite(range_m) & (range_m >= 0.0)) | ~np.isfinite(bearing_rad))
+    range_ok = np.isfinite(range_m) & (range_m >= 0.0)
+    bad = np.flatnonzero(~range_ok | ~np.isfinite(bearing_rad))
     if not len(bad):
         return None
-    j, r, b = agent[bad[0]], range_m[bad[0]], bearing_rad[bad[0]]
-    return (
-        f"agent {j}: range {r} m"
-        if not (np.isfinite(r) and r >= 0.0)
-        else f"agent {j}: bearing {b} rad"
-    )
+    k = bad[0]
+    if not range_ok[k]:
+        return f"agent {agent[k]}: range {range_m[k]} m"
+    return f"agent {agent[k]}: bearing {bearing_rad[k]} rad"
 
 
 def read(msg, n_agents: int) -> tuple[tuple | None, str | None]:

@@ -47,8 +47,8 @@ def test_loop_paths_equal_reference(path, fit, gap, seed):
 
 @pytest.mark.parametrize("path", [FastCylinders, LoopCylinders], ids=["numba", "python"])
 def test_clear_scans_skip_the_kernel_with_its_outputs(path):
-    """A robot with no reading within the detect range skips ``robot_cylinders``, with every
-    output what the kernel itself gives it (start and end included); the others are
+    """A robot with no reading within the detect range skips ``robot_cylinders``'s loops, with
+    every output what the loops give it (start and end included); the others are
     ``test_loop_paths_equal_reference``'s."""
     p = AvoidanceParams(detect_range_m=0.7)
     ranges = random_scans(3, n=300)
@@ -70,6 +70,7 @@ def test_clear_scans_skip_the_kernel_with_its_outputs(path):
         )
         robot_cylinders(
             ranges[w, f],
+            True,  # the loops, not the shortcut
             tables.order,
             tables.cos,
             tables.sin,
