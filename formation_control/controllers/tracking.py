@@ -28,12 +28,12 @@ class TrackingParams:
     k_pos: float = spec(
         0.15, "Position gain: desired velocity per metre of tracking error [1/s]", 0.0, 100.0
     )
-    k_speed: float = spec(1.0, "Speed loop gain: a = k (v_desired - v) [1/s]", 0.0, 100.0)
+    k_speed: float = spec(5.0, "Speed loop gain: a = k (v_desired - v) [1/s]", 0.0, 100.0)
     k_heading: float = spec(
-        1.0, "Heading gain: omega_desired = k * heading error [1/s]", 0.0, 100.0
+        1.5, "Heading gain: omega_desired = k * heading error [1/s]", 0.0, 100.0
     )
     k_yaw_rate: float = spec(
-        2.0, "Yaw-rate loop gain: beta = k (omega_desired - omega) [1/s]", 0.0, 100.0
+        4.0, "Yaw-rate loop gain: beta = k (omega_desired - omega) [1/s]", 0.0, 100.0
     )
     nav_velocity_filter: float = spec(
         0.02, "EMA weight of the navigator velocity estimate per step", 0.0, 1.0
