@@ -63,7 +63,7 @@ class StreamControllerParams:
         180.0,
     )
     travel_cone_deg: float = spec(
-        15.0, "And so do returns within +/- this angle of the current heading [deg]", 0.0, 180.0
+        25.0, "And so do returns within +/- this angle of the current heading [deg]", 0.0, 180.0
     )
 
 

@@ -88,11 +88,16 @@ def check_compatible(config: dict, a_max_mps2: float, beta_max_radps2: float) ->
         raise ModelError(
             f"model observation width {obs['width']} != {width} of layout v{OBS_LAYOUT_VERSION}"
         )
-    if "params" in obs:  # recorded since session 10; a model from before was trained on
-        # the defaults that test_shipped_models pins
+    if "params" in obs:
         problem = params_problem(obs["params"], observation_params())
         if problem:
             raise ModelError(f"{problem}: the model must be retrained for this code")
+    elif base is not None:  # its base controller's gains are unknown (exported before the
+        # record); a policy without a base sees only what test_shipped_models pins
+        raise ModelError(
+            "model has no observation.params (exported before they were recorded), so its "
+            "base controller's gains are unknown: the model must be retrained for this code"
+        )
     act = config["action"]
     for name, ours in (("a_max_mps2", a_max_mps2), ("beta_max_radps2", beta_max_radps2)):
         if not math.isclose(act[name], ours, rel_tol=1e-6):

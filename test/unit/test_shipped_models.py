@@ -32,10 +32,11 @@ def test_every_model_in_the_repository_loads_and_acts(model):
     assert out.shape == (2, 2) and np.all(np.isfinite(out))
 
 
-# The defaults every shipped policy and seed was trained with (commit 2fb214c; read from that
-# commit's dataclasses). Those models predate observation.params in policy.json, so this pins
-# them: a change here changes what they see and do, and means retraining them (TRAINING.md).
-TRAINED_WITH = {
+# What shaped the observation of the one model from before policy.json recorded it
+# (``models/previous/stream``, commit 591e5f3; read from that commit's dataclasses): it is not a
+# residual policy, so only the avoidance's parameters and the navigator velocity filter reach
+# its observation. A change to one of these means it no longer sees what it was trained on.
+PREVIOUS_TRAINED_WITH = {
     "avoidance": {
         "circle_fit": "lsq",
         "d_risk_m": 0.7,
@@ -48,34 +49,22 @@ TRAINED_WITH = {
         "min_ray_m": 0.05,
         "same_tolerance_deg": 3.0,
     },
-    "stream_controller": {
-        "brake_cone_deg": 20.0,
-        "k_stream": 1.0,
-        "max_offset_rad": 1.5,
-        "min_avoid_speed_mps": 0.05,
-        "risk_distance_m": 2.0,
-        "stop_margin_m": 0.35,
-        "travel_cone_deg": 15.0,
-    },
-    "tracking": {
-        "k_heading": 1.0,
-        "k_pos": 0.15,
-        "k_speed": 1.0,
-        "k_yaw_rate": 2.0,
-        "max_cross_angle_rad": 1.0,
-        "min_nav_speed_mps": 0.05,
-        "nav_velocity_filter": 0.02,
-    },
+    "nav_velocity_filter": 0.02,
 }
 
 
-def test_the_code_builds_the_observation_the_shipped_policies_were_trained_on():
+@pytest.mark.parametrize("model", MODEL_DIRS)
+def test_every_model_was_trained_on_the_observation_this_code_builds(model):
     from formation_control.policy.observer import observation_params
 
-    assert observation_params() == TRAINED_WITH
-    for model in MODEL_DIRS:
-        obs = json.loads((ROOT / model / "policy.json").read_text())["observation"]
-        assert obs.get("params", TRAINED_WITH) == TRAINED_WITH, model
+    obs = json.loads((ROOT / model / "policy.json").read_text())["observation"]
+    ours = observation_params()
+    if "params" in obs:
+        assert obs["params"] == ours  # what OnnxPolicy refuses otherwise, in one line
+        return
+    assert model == "models/previous/stream" and obs.get("base") is None
+    assert ours["avoidance"] == PREVIOUS_TRAINED_WITH["avoidance"]
+    assert ours["tracking"]["nav_velocity_filter"] == PREVIOUS_TRAINED_WITH["nav_velocity_filter"]
 
 
 @pytest.mark.parametrize("cost", COSTS)

@@ -93,6 +93,20 @@ def test_a_model_records_its_observation_params_and_is_refused_where_they_differ
             runtime(tmp_path, *limits)
 
 
+def test_a_residual_model_without_the_record_is_refused(tmp_path):
+    """Its base controller's gains are unknown; a plain policy's observation does not depend on
+    them (the previous stream policy, test_shipped_models, still loads)."""
+    limits = WorldParams().a_max_mps2, WorldParams().beta_max_radps2
+    actor = Actor(RESIDUAL_WIDTH, (8,), "tanh", residual_scale=0.5)
+    export_policy(actor, WorldParams(), tmp_path, {}, "test", np.random.default_rng(0))
+    config = json.loads((tmp_path / "policy.json").read_text())
+    del config["observation"]["params"]
+    (tmp_path / "policy.json").write_text(json.dumps(config))
+    for runtime in (OnnxPolicy, TorchPolicy):
+        with pytest.raises(ModelError, match="base controller's gains are unknown"):
+            runtime(tmp_path, *limits)
+
+
 def test_torch_runtime_refuses_what_it_cannot_run(tmp_path):
     limits = WorldParams().a_max_mps2, WorldParams().beta_max_radps2
     with pytest.raises(ModelError, match="no torch actor at .*use actor_runtime 'onnx'"):
