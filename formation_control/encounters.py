@@ -58,7 +58,7 @@ SCENES = (
         "crossing",
         crossing=(5.1, -3.3, np.pi / 2, 0.3),
         notes="another follower crosses the path from the right at 0.3 m/s, just behind "
-        "(tracking alone misses it by 0.06 m)",
+        "(tracking alone hits it)",
     ),
 )
 
