@@ -166,3 +166,18 @@ def test_a_malformed_policy_config_is_refused_in_one_line(tmp_path, edit, reason
     with pytest.raises(ModelError, match=reason.replace("(", r"\(").replace(".", r"\.")) as err:
         read_policy_config(tmp_path)
     assert "\n" not in str(err.value)
+
+
+def test_training_doc_lists_every_shipped_policy_and_seed_from_its_record():
+    """docs/TRAINING.md's table is what docs/make_model_table.py makes of the models today."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location(
+        "model_table", ROOT / "docs" / "make_model_table.py"
+    )
+    table = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(table)
+    assert len(table.model_dirs()) == 12
+    assert table.table() in (ROOT / "docs" / "TRAINING.md").read_text(), (
+        "run python docs/make_model_table.py"
+    )
