@@ -30,6 +30,7 @@ from formation_control.controllers.tracking import (
     speed_and_heading_error,
     steer_to_inputs,
 )
+from formation_control.estimators import ErrorEstimator
 from sim_world.dynamics import wrap_angle
 from sim_world.params import WorldParams, spec
 from sim_world.sensing import Measurements
@@ -117,12 +118,13 @@ class StreamController:
         tracking: TrackingParams | None = None,
         backend: str = "numba",
         formation_slots_m: np.ndarray | None = None,
+        estimator: ErrorEstimator | None = None,
     ) -> None:
         """``avoidance`` defaults to the paper's parameters with d_risk and the detection range
-        both ``gains.risk_distance_m``."""
+        both ``gains.risk_distance_m``; ``estimator``: ``TrackingController``'s."""
         self.world = world
         self.gains = gains or StreamControllerParams()
-        self.tracking = TrackingController(world, slots_m, tracking, formation_slots_m)
+        self.tracking = TrackingController(world, slots_m, tracking, formation_slots_m, estimator)
         r = self.gains.risk_distance_m
         self.avoidance = StreamAvoidance(
             avoidance or AvoidanceParams(d_risk_m=r, detect_range_m=r), angles_rad, backend
@@ -137,15 +139,22 @@ class StreamController:
         self.tracking.reset()
         self.avoidance.reset()
 
-    def act(self, m: Measurements) -> np.ndarray:
+    def act(self, m: Measurements, e_m: np.ndarray | None = None) -> np.ndarray:
+        """[a, beta] (W, F, 2); ``e_m``: this step's estimate of the shared estimator
+        (``TrackingController.desired_velocity``)."""
         g, w, ap = self.gains, self.world, self.avoidance.p
-        desired, _ = self.tracking.desired_velocity(m)  # (W, F, 2)
+        desired, _ = self.tracking.desired_velocity(m, e_m)  # (W, F, 2)
         _, cyl, _ = self.avoidance.update(m.scan_m)
         avoid = self.avoidance.avoid  # (W, F, 2)
         self.cylinders = (cyl, avoid)
         speed, goal_rel = speed_and_heading_error(
             desired, m.heading_rad
         )  # (W, F): goal direction in the robot frame
+        tracking = steer_to_inputs(
+            speed, goal_rel, m, w, self.tracking.gains
+        )  # = velocity_to_inputs(desired)
+        if not avoid.any():  # nobody avoids (one robot: most steps): the avoiding law's
+            return tracking  # inputs would all be discarded below
         side = np.argmin(np.where(avoid, cyl.shortest_m, np.inf), axis=-1)[..., None]  # (W, F, 1)
         offset, pass_side = goal_frame_offset(
             cyl.centre_m, cyl.radius_m, goal_rel[..., None], ap.d_stop_m, ap.flow_speed, g.k_stream
@@ -175,9 +184,6 @@ class StreamController:
         avoiding[..., 0] = np.where(
             m.speed_mps > cap, -w.a_max_mps2, avoiding[..., 0]
         )  # over the cap: full brake
-        tracking = steer_to_inputs(
-            speed, goal_rel, m, w, self.tracking.gains
-        )  # = velocity_to_inputs(desired)
         return np.where(avoid.any(axis=-1)[..., None], avoiding, tracking)
 
     def _speed_cap(self, scan_m: np.ndarray, heading_rel: np.ndarray) -> np.ndarray:

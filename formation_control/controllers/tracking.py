@@ -99,16 +99,18 @@ class TrackingController:
         slots_m: np.ndarray,
         gains: TrackingParams | None = None,
         formation_slots_m: np.ndarray | None = None,
+        estimator: ErrorEstimator | None = None,
     ) -> None:
         """``slots_m`` (F, 2) the slots of the followers controlled here; ``formation_slots_m``
         (K, 2) every follower's slot by agent id, for ``neighbour_error`` (default: ``slots_m``,
-        a batch that holds the whole formation)."""
+        a batch that holds the whole formation). ``estimator``: one that another user steps
+        (a residual policy's observer), for ``desired_velocity`` given its estimate."""
         self.world, self.slots_m = world, slots_m
         self.formation_slots_m = (
             slots_m if formation_slots_m is None else np.asarray(formation_slots_m, dtype=float)
         )
         self.gains = gains or TrackingParams()
-        self.estimator = ErrorEstimator(
+        self.estimator = estimator or ErrorEstimator(
             world.dt_s, slots_m, self.formation_slots_m, self.gains.nav_velocity_filter
         )
         self.nav_velocity = self.estimator.nav_velocity
@@ -120,8 +122,11 @@ class TrackingController:
         """e of every follower (W, F, 2): ``estimators.ErrorEstimator``."""
         return self.estimator.estimate(m)
 
-    def desired_velocity(self, m: Measurements) -> tuple[np.ndarray, np.ndarray]:
-        """Desired world velocity (W, F, 2) and the measured tracking error e (W, F, 2).
+    def desired_velocity(
+        self, m: Measurements, e_m: np.ndarray | None = None
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Desired world velocity (W, F, 2) and the measured tracking error e (W, F, 2);
+        ``e_m``: the estimator's estimate for this step, already made (it is not stepped again).
 
         While the navigator is not heard, e is estimated (``estimate_error``). The error is
         split along and across the navigator's estimated direction of travel: the along-track
@@ -130,7 +135,7 @@ class TrackingController:
         turns the heading by at most ``max_cross_angle``.
         """
         g = self.gains
-        e = self.estimate_error(m)
+        e = self.estimate_error(m) if e_m is None else e_m
         v0 = self.nav_velocity.estimate_mps
         v0_speed = np.hypot(v0[..., 0], v0[..., 1])
         own_dir = np.stack([np.cos(m.heading_rad), np.sin(m.heading_rad)], axis=-1)

@@ -88,6 +88,7 @@ class Observer:
                 setup.beam_angles_rad,
                 backend=backend,
                 formation_slots_m=setup.formation_slots_m,
+                estimator=self.estimator,  # stepped here, once per step
             )
             if base
             else None
@@ -121,6 +122,6 @@ class Observer:
         )
         if self.base is None:
             return Observation(obs, e, cyl, c, av.c_desired, av.avoid)
-        base_n = np.clip(self.base.act(m) / self._limits, -1.0, 1.0)
+        base_n = np.clip(self.base.act(m, e) / self._limits, -1.0, 1.0)
         obs = np.concatenate([obs, base_n.astype(np.float32)], axis=-1)
         return Observation(obs, e, cyl, c, av.c_desired, av.avoid, base_n)

@@ -137,3 +137,38 @@ def test_estimate_error_needs_no_reset_first():
     ctl = TrackingController(world.params, world.slots_m)
     e = ctl.estimate_error(world.measure())  # no follower hears the navigator 2.1 m away
     assert e.shape == (1, 4, 2) and np.isfinite(e).all()
+
+
+@pytest.mark.parametrize("backend", ["numba", "python"])
+def test_residual_observer_base_block_is_stream_controllers_action(backend):
+    """The observer shares its error estimator with its base controller (one estimate per
+    step): the base block is still exactly what a stream-controller of its own does, in noisy
+    worlds where some robots avoid and others do not (the controller skips the avoiding law
+    only when none does)."""
+    from formation_control.controllers.stream import StreamController
+    from formation_control.policy.observer import Observer
+
+    params = replace(WorldParams(), obstacles_min=6, obstacles_max=10)
+    world = World(params, [0, 1, 2])
+    setup = FormationSetup.of_world(world)
+    observer = Observer(params, setup, backend=backend, base=True)
+    alone = StreamController(
+        params,
+        setup.slots_m,
+        setup.beam_angles_rad,
+        backend=backend,
+        formation_slots_m=setup.formation_slots_m,
+    )
+    observer.reset()
+    alone.reset()
+    limits = np.array([params.a_max_mps2, params.beta_max_radps2])
+    mixed = 0
+    for _ in range(300):
+        m = world.measure()
+        base_n = observer.observe(m).base_n
+        u = alone.act(m)
+        assert np.array_equal(base_n, np.clip(u / limits, -1.0, 1.0))
+        avoiding = alone.avoidance.avoid.any(axis=-1)
+        mixed += avoiding.any() and not avoiding.all()
+        world.step(u)
+    assert mixed > 0
