@@ -55,7 +55,15 @@ def start_exit(*params: str) -> subprocess.CompletedProcess:
             ("-p", "controller:=tracking", "-p", "actor_runtime:=torch"),
             "actor_runtime is for a ddpg-* controller",
         ),
-        (("-p", "actor_runtime:=torch"), "no torch actor at"),  # the shipped: ONNX only
+        (
+            (
+                "-p",
+                f"model_dir:={Path(__file__).resolve().parents[2] / 'models/previous/stream'}",
+                "-p",
+                "actor_runtime:=torch",
+            ),
+            "no torch actor at",
+        ),  # exported before actor.pt: ONNX only
         (("-p", "actor_runtime:=tensorrt"), "actor_runtime must be one of onnx, torch"),
     ],
 )

@@ -87,7 +87,14 @@ def test_shipped_model_matches_the_code(cost):
     assert out.shape == (3, 2) and np.all(np.isfinite(out))
     size = sum(f.stat().st_size for f in model.iterdir() if f.is_file())
     assert size < 5 * 2**20, f"{model} holds {size / 2**20:.1f} MB"
-    for name in ("log.csv", "config.json", "checkpoint.pt", "actor.onnx", "policy.json"):
+    for name in (
+        "log.csv",
+        "config.json",
+        "checkpoint.pt",
+        "actor.onnx",
+        "actor.pt",
+        "policy.json",
+    ):
         assert (model / name).is_file(), name
 
 
@@ -124,8 +131,9 @@ def test_every_shipped_policy_and_seed_has_the_same_recipe():
             config["training"]["ddpg"]["seed"] == int(seed)
             and config["training"]["ddpg"]["env"]["cost"] == cost
         )
-        assert {f.name for f in model.iterdir()} == {
+        assert {f.name for f in model.iterdir()} == {  # no checkpoint
             "actor.onnx",
+            "actor.pt",
             "policy.json",
             "config.json",
             "log.csv",

@@ -5,6 +5,7 @@ from __future__ import annotations
 import csv
 import json
 from dataclasses import replace
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -109,8 +110,12 @@ def test_a_residual_model_without_the_record_is_refused(tmp_path):
 
 def test_torch_runtime_refuses_what_it_cannot_run(tmp_path):
     limits = WorldParams().a_max_mps2, WorldParams().beta_max_radps2
+    previous = Path(__file__).resolve().parents[2] / "models" / "previous" / "stream"
     with pytest.raises(ModelError, match="no torch actor at .*use actor_runtime 'onnx'"):
-        controller_factory("ddpg-stream", WorldParams(), runtime="torch")  # shipped: ONNX only
+        controller_factory(  # exported before actor.pt: ONNX only
+            "ddpg-stream", WorldParams(), model_dir=previous, runtime="torch"
+        )
+    controller_factory("ddpg-stream", WorldParams(), runtime="torch")  # the shipped: both
     export_policy(
         Actor(WIDTH, (8,), "tanh"), WorldParams(), tmp_path, {}, "test", np.random.default_rng(0)
     )
