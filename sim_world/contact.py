@@ -8,6 +8,11 @@ import numpy as np
 
 from sim_world.dynamics import ALPHA, V, X, Y
 
+# A footprint is in contact where it overlaps by more than this [m]. A push leaves it touching
+# to within a rounding error, often inside by ~1e-16 m: without the tolerance a follower at
+# rest stayed in contact from then on (its speed zeroed every step, so it never moved again).
+CONTACT_TOLERANCE_M = 1e-9
+
 
 def _unit_away(diff: np.ndarray, dist: np.ndarray, fallback: np.ndarray) -> np.ndarray:
     """diff / dist, or ``fallback`` where the centres coincide."""
@@ -34,14 +39,14 @@ def resolve_contacts(
     diff = pos[:, :, None, :] - obs_centre_m[:, None, :, :]  # (W, F, O, 2)
     dist = np.hypot(diff[..., 0], diff[..., 1])  # (W, F, O)
     reach = obs_radius_m[:, None, :] + body_radius_m
-    hit_obs = (obs_radius_m[:, None, :] > 0.0) & (dist < reach)
+    hit_obs = (obs_radius_m[:, None, :] > 0.0) & (dist < reach - CONTACT_TOLERANCE_M)
     normal = _unit_away(diff, dist, backward[:, :, None, :])
     pos += np.sum(np.where(hit_obs[..., None], normal * (reach - dist)[..., None], 0.0), axis=2)
     # follower pairs
     diff = pos[:, :, None, :] - pos[:, None, :, :]  # (W, F, F, 2)
     dist = np.hypot(diff[..., 0], diff[..., 1])
     n = state.shape[1]
-    hit_pair = (dist < 2.0 * body_radius_m) & ~np.eye(n, dtype=bool)
+    hit_pair = (dist < 2.0 * body_radius_m - CONTACT_TOLERANCE_M) & ~np.eye(n, dtype=bool)
     normal = _unit_away(diff, dist, backward[:, :, None, :])
     pos += np.sum(
         np.where(hit_pair[..., None], 0.5 * normal * (2.0 * body_radius_m - dist)[..., None], 0.0),

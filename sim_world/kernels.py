@@ -21,6 +21,7 @@ import numba
 import numpy as np
 
 from sim_world import bitgen, scenario
+from sim_world.contact import CONTACT_TOLERANCE_M
 from sim_world.dynamics import V, X, Y
 from sim_world.params import WorldParams
 
@@ -141,7 +142,7 @@ def _push_kernel(pos, discs, radius, body_r, pairs, state, flags):  # pragma: no
                 if abs(dx) >= reach or abs(dy) >= reach:
                     continue
                 d = math.hypot(dx, dy)
-                if not d < reach:
+                if not d < reach - CONTACT_TOLERANCE_M:
                     continue
                 any_hit = True
                 if d > 1e-12:

@@ -170,6 +170,33 @@ def test_follower_pair_contact():
     assert np.all(state[0, :, 2] == 0.0)
 
 
+def test_a_pushed_out_follower_is_free_to_drive_away():
+    """A push leaves footprints touching to within a rounding error, often inside (here by
+    6e-16 m, as met in evaluation world 17 of noiseless/dense): that is no longer a contact,
+    so two followers pushed apart at rest that then drive apart separate. Before, both stayed in
+    contact for the rest of the episode: their speed was zeroed every step, and a unicycle at
+    rest does not move."""
+    from dataclasses import replace
+
+    params = replace(P, n_followers=2, slot_angles_deg=(0.0, 180.0), noise_scale=0.0)
+    params = replace(params, lidar_noise_std_m=0.0, obstacles_min=0, obstacles_max=1)
+    world = World(params, [0])
+    world.obs_radius_m[:] = 0.0
+    world.state[0, :, :] = 0.0
+    world.state[0, 0, :2], world.state[0, 1, :2] = [11.813, 9.913], [11.834000000000001, 9.959]
+    no_obstacle = np.zeros((1, 1, 2)), np.zeros((1, 1))
+    assert resolve_contacts(world.state, *no_obstacle, params.body_radius_m)[1].all()
+    reach = 2 * params.body_radius_m
+    gap = np.hypot(*(world.state[0, 0, :2] - world.state[0, 1, :2])) - reach
+    assert -1e-15 < gap < 0.0  # pushed out to within a rounding error, inside
+    away = np.arctan2(*(world.state[0, 0, 1::-1] - world.state[0, 1, 1::-1]))
+    world.state[0, 0, 3], world.state[0, 1, 3] = away, away + np.pi  # facing apart
+    push = np.broadcast_to([params.a_max_mps2, 0.0], (1, 2, 2)).copy()
+    for _ in range(3):
+        assert not world.step(push).any()
+    assert np.hypot(*(world.state[0, 0, :2] - world.state[0, 1, :2])) > reach + 1e-4
+
+
 def test_step_refuses_inputs_of_the_wrong_shape():
     world = World(P, [1, 2, 3])
     for shape in [(1, P.n_followers, 2), (3, P.n_followers, 3), (P.n_followers, 2)]:
