@@ -11,6 +11,7 @@ measurement formats check themselves (``problem`` in ``formation_control.wire.re
 from __future__ import annotations
 
 import math
+import re
 from typing import Callable
 
 import numpy as np
@@ -72,16 +73,21 @@ def odometry_problem(msg) -> str | None:
     return f"twist {reason}" if reason else None
 
 
+_NUMBER = re.compile(r"[-+]?(?:\d+\.?\d*|\.\d+)(?:e[-+]?\d+)?")  # in a reason
+
+
 class ReasonThrottle:
-    """Says each reason at once, then at most once per ``period_s`` (per reason, so a second
-    fault is never hidden behind the first); ``now_s`` is any monotonic clock."""
+    """Says each reason at once, then at most once per ``period_s`` (per kind of reason, so a
+    second fault is never hidden behind the first); ``now_s`` is any monotonic clock. Reasons
+    that differ only in their numbers are one kind: a quaternion of norm 0.203, then 0.204, is
+    the same fault, said once."""
 
     def __init__(self, say: Callable[[str], None], now_s: Callable[[], float], period_s: float):
         self.say, self.now_s, self.period_s = say, now_s, period_s
         self.last: dict[str, float] = {}
 
     def __call__(self, reason: str) -> None:
-        t = self.now_s()
-        if reason not in self.last or t - self.last[reason] >= self.period_s:
-            self.last[reason] = t
+        t, kind = self.now_s(), _NUMBER.sub("#", reason)
+        if kind not in self.last or t - self.last[kind] >= self.period_s:
+            self.last[kind] = t
             self.say(reason)

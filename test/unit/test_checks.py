@@ -85,3 +85,15 @@ def test_reason_throttle_says_each_reason_once_per_period():
     now[0] = 5.5
     warn("a")
     assert said == ["a", "b", "a"]
+
+
+def test_reason_throttle_takes_reasons_that_differ_in_numbers_for_one():
+    said, now = [], [0.0]
+    warn = ReasonThrottle(said.append, lambda: now[0], period_s=5.0)
+    for norm in ("0.203", "0.204", "2e-05"):
+        warn(f"odom: message dropped: orientation quaternion of norm {norm}")
+    warn("odom: message dropped: pose x is nan")
+    assert said == [
+        "odom: message dropped: orientation quaternion of norm 0.203",
+        "odom: message dropped: pose x is nan",
+    ]
