@@ -8,15 +8,16 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+from formation_control.avoidance.costs import COSTS
+
 BEGIN, END = "<!-- shipped table: begin -->", "<!-- shipped table: end -->"
 ROOT = Path(__file__).resolve().parents[1]
 DOCS = ROOT / "docs"
-COST_ORDER = ("stream", "apf-risk", "apf-stop", "exponential")
 
 
 def model_dirs() -> list[Path]:
     """Seed 0 of every cost (``models/<cost>``), then the other seeds (``models/seeds``)."""
-    shipped = [ROOT / "models" / cost for cost in COST_ORDER]
+    shipped = [ROOT / "models" / cost for cost in COSTS]
     return shipped + sorted((ROOT / "models" / "seeds").iterdir())
 
 

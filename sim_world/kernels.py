@@ -116,7 +116,8 @@ def follower_step(
 
 @numba.njit(cache=True)
 def _push_kernel(pos, discs, radius, body_r, pairs, state, flags):  # pragma: no cover - jit
-    """Move each ``pos[w, i]`` (W, F, 2) out of the discs ``k`` it overlaps by ``scale * normal *
+    """Move each ``pos[w, i]`` (W, F, 2) out of the discs ``k`` it overlaps (by more than
+    ``CONTACT_TOLERANCE_M``, as ``contact.resolve_contacts``) by ``scale * normal *
     (reach - dist)`` summed over them, the normal being the offset over its length, or backward
     where the centres coincide. Obstacles (``discs`` (W, O, 2), ``radius`` (W, O)): reach =
     radius + body_r, absent where the radius is 0. Pairs (``pairs``, ``discs`` = ``pos``): the
