@@ -6,7 +6,8 @@ Subscribes ``scan`` (any LaserScan geometry, resampled to the controller's), ``o
 (the core's, for W = F = 1: a shipped ONNX policy through ONNX Runtime, or a classical one);
 publishes ``cmd_accel`` (AccelStamped: the paper's inputs), ``cmd_vel`` (Twist, or
 TwistStamped by parameter: accelerations integrated over dt and clipped to the limits) and
-its virtual cylinders (``cylinders``, MarkerArray).
+its virtual cylinders (``cylinders``, MarkerArray, sent when they change: not while both sides
+stay clear).
 
 ``sync: timer`` (the default, a robot's drivers): a step every dt_s from the latest good
 input of each kind, whatever their rates and stamps. ``sync: scan``: a step on every good
@@ -136,6 +137,9 @@ class FollowerControllerNode(Node):
         self.pub_accel = self.create_publisher(AccelStamped, "cmd_accel", RELIABLE)
         self.pub_vel = self.create_publisher(vel_type, "cmd_vel", RELIABLE)
         self.pub_cyl = self.create_publisher(MarkerArray, "cylinders", 10)
+        # the last cylinders message sent cleared both sides: a repeat would change nothing in
+        # RViz or a bag, and at 16 robots the markers were 8 % of a follower's time
+        self.cylinders_clear = False
         self.create_subscription(
             LaserScan, "scan", lambda m: self.on_input("scan", m), qos_profile_sensor_data
         )
@@ -292,15 +296,18 @@ class FollowerControllerNode(Node):
         cylinders = getattr(self.controller, "cylinders", None)
         if cylinders is not None and self.pub_cyl.get_subscription_count() > 0:
             cyl, avoid = cylinders
-            self.pub_cyl.publish(
-                cylinders_to_markers(
-                    cyl.centre_m[0, 0],
-                    cyl.radius_m[0, 0],
-                    avoid[0, 0],
-                    t_ns,
-                    f"robot_{self.p.robot_index}/base_link",
+            clear = not avoid[0, 0].any()
+            if not (clear and self.cylinders_clear):
+                self.pub_cyl.publish(
+                    cylinders_to_markers(
+                        cyl.centre_m[0, 0],
+                        cyl.radius_m[0, 0],
+                        avoid[0, 0],
+                        t_ns,
+                        f"robot_{self.p.robot_index}/base_link",
+                    )
                 )
-            )
+            self.cylinders_clear = clear
 
     def publish(self, t_ns: int, a: float, beta: float, v: float, omega: float) -> None:
         """The command stamped ``t_ns`` (the input's stamp in lockstep, else the node clock)."""

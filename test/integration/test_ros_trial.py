@@ -60,7 +60,15 @@ def test_bag_has_every_topic_with_consistent_counts(trial):
         assert counts[f"/robot_{i}/relative_agents"] == STEPS
         assert counts[f"/robot_{i}/cmd_accel"] >= STEPS
         assert counts[f"/robot_{i}/cmd_vel"] >= STEPS
-        assert counts[f"/robot_{i}/cylinders"] == STEPS  # the recorder subscribes
+    steps = sorted(data["followers"])  # the stamps of steps 0..T-1
+    for i in range(FOLLOWERS):
+        # the recorder subscribes: cylinders at the first step, while avoiding and at the step
+        # that clears them; a repeat of 'both sides clear' is not sent
+        avoiding = {s for s, j, *_ in data["cylinders"] if j == i}
+        sent = sum(
+            k == 0 or s in avoiding or steps[k - 1] in avoiding for k, s in enumerate(steps)
+        )
+        assert counts[f"/robot_{i}/cylinders"] == sent
     assert counts["/world/contacts"] == STEPS
     assert counts["/navigator/antenna"] == STEPS
     assert counts["/navigator/odom"] == STEPS
