@@ -105,7 +105,9 @@ def run_trial(
                 "robot_index": i,
                 "slot_angles_deg": slots,
                 "controller": controller,
-                "use_sim_time": True,
+                # lockstep's watchdog runs on the simulator's time; in real time a follower
+                # stamps its commands as its scans and needs no /clock (one callback less)
+                "use_sim_time": mode == "lockstep",
                 "sync": "lockstep" if mode == "lockstep" else "scan",
             }
             start(

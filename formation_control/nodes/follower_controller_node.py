@@ -9,15 +9,15 @@ TwistStamped by parameter: accelerations integrated over dt and clipped to the l
 its virtual cylinders (``cylinders``, MarkerArray, sent when they change: not while both sides
 stay clear).
 
-``sync: timer`` (the default, a robot's drivers): a step every dt_s from the latest good
-input of each kind, whatever their rates and stamps. ``sync: scan``: a step on every good
-scan, from the latest of the others (a control loop paced by its lidar: no second clock
-beating against the scans). ``sync: lockstep`` (the simulator's trial): a step when scan,
-odom, relative and bearings of one stamp have arrived. Every
-message is checked first (``checks``); a bad one is dropped with a warning per reason. The
-robot stops (stamped zero commands, for ``stop_hold_s``) while scan, odom or bearings are
-older than their maximum age or the lidar is blind. Spins rclpy's EventsExecutor unless
-``executor`` is 'single' (docs/INTERFACES.md: measured latency).
+``sync: timer`` (the default, a robot's drivers): a step every dt_s from the latest good input
+of each kind, whatever their rates and stamps. ``sync: scan``: a step on every good scan, from
+the latest of the others, the command stamped with the scan's stamp (a control loop paced by
+its lidar: no second clock beating against the scans, and no /clock needed). ``sync: lockstep``
+(the simulator's trial): a step when scan, odom, relative and bearings of one stamp have
+arrived. Every message is checked first (``checks``); a bad one is dropped with a warning per
+reason. The robot stops (stamped zero commands, for ``stop_hold_s``) while scan, odom or
+bearings are older than their maximum age or the lidar is blind. Spins rclpy's EventsExecutor
+unless ``executor`` is 'single' (docs/INTERFACES.md: measured latency).
 """
 
 from __future__ import annotations
@@ -191,7 +191,8 @@ class FollowerControllerNode(Node):
             self.blind = scan_is_blind(msg.ranges, msg.range_min, msg.range_max)
         self.latest[name] = (t_ns, self.age_now_ns(), kept)
         if self.p.sync == "scan" and name == "scan":
-            self.on_tick()
+            if not self.stop_if_unusable():
+                self.compute(t_ns)  # stamped as its scan: the command answers that scan
         elif self.p.sync == "lockstep":
             stamps = {self.latest[k][0] for k in INPUTS if k in self.latest}
             if len(self.latest) == len(INPUTS) and len(stamps) == 1 and t_ns > self.last_ns:

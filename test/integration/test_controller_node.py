@@ -162,8 +162,9 @@ def test_zero_command_while_inputs_are_stale_and_resume(executor):
 
 
 def test_scan_sync_steps_once_per_scan_right_after_it():
-    """``sync: scan``: one command per scan, a few ms after it (no timer of its own beating
-    against the scans: the cause of the real-time trial's steps without a command)."""
+    """``sync: scan``: one command per scan, a few ms after it, stamped as that scan (no timer
+    of its own beating against the scans: the cause of the real-time trial's steps without a
+    command)."""
     with node_with_probe("-p", "sync:=scan", "-p", "controller:=stream-controller") as (probe, *_):
         probe.run(1.0)  # the first inputs: the node may still be matching the probe
         start, scans = len(probe.commands), len(probe.sent_s)
@@ -173,6 +174,7 @@ def test_scan_sync_steps_once_per_scan_right_after_it():
     assert abs(len(commands) - len(sent)) <= 1, (len(commands), len(sent))
     delays = [t - max(s for s in sent if s <= t) for t, _ in commands if t >= sent[0]]
     assert np.median(delays) < 0.05, delays  # after its scan, not a period later
+    assert all(computed_by(probe)(m) for _, m in commands)  # stamped as the scan it answers
 
 
 def commands_of(runtime: str, model: Path) -> np.ndarray:
