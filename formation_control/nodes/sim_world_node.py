@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import time
 
+import numba
 import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import AccelStamped, Twist
@@ -50,6 +51,10 @@ from sim_world.world import World
 class SimWorldNode(Node):
     def __init__(self) -> None:
         super().__init__("sim_world")
+        # one world: the lidar's and the measurements' thread-parallel loops over worlds have
+        # one iteration, and waking their worker threads cost more than the work (16 followers,
+        # in-process, the cores busy: 36 -> 10 ms of CPU per step with one thread)
+        numba.set_num_threads(1)
         self.world_params = declare(self, WorldParams)
         self.p = declare(self, SimNodeParams)
         refuse_unknown_overrides(self)
