@@ -311,7 +311,8 @@ class FollowerControllerNode(Node):
             self.cylinders_clear = clear
 
     def publish(self, t_ns: int, a: float, beta: float, v: float, omega: float) -> None:
-        """The command stamped ``t_ns`` (the input's stamp in lockstep, else the node clock)."""
+        """The command stamped ``t_ns`` (its inputs' stamp in lockstep, its scan's with ``sync:
+        scan``, else the node clock)."""
         cmd, vel = self.cmd_accel, self.cmd_vel
         cmd.header.stamp = stamp_from_ns(t_ns)
         cmd.accel.linear.x, cmd.accel.angular.z = a, beta
