@@ -196,8 +196,10 @@ def test_ros2_launch_runs_its_steps_and_records_a_bag(workspace, tmp_path):
     lost = json.loads(report.stdout)["lost"]  # nothing the simulator published was lost
     assert lost and not any(lost.values()), lost
     for i in range(2):  # the simulator's 100 steps, every one recorded
-        for topic in ("scan", "odom", "cmd_accel", "cmd_vel", "relative_agents", "cylinders"):
+        for topic in ("scan", "odom", "cmd_accel", "cmd_vel", "relative_agents"):
             assert counts[f"/robot_{i}/{topic}"] == 100, counts
+        # sent when they change (test_ros_trial.py counts them exactly)
+        assert 1 <= counts[f"/robot_{i}/cylinders"] <= 100, counts
     for topic in ("/clock", "/navigator/odom", "/navigator/antenna", "/world/contacts"):
         assert counts[topic] == 100, counts
 
