@@ -6,10 +6,10 @@ Each follows its numpy specification operation for operation, so results are bit
 ``sensing.measure_agents`` with the noise scaled inside; ``navigator_advance`` =
 ``navigator.navigator_step`` + ``goal_reached``; ``respawn_obstacles`` =
 ``scenario.outside_square`` + ``respawn_obstacle`` per obstacle out, drawing from each world's
-Generator (``bitgen``). Distances use ``math.hypot``, which
-numba takes from libm as ``np.hypot`` does; bearings still come from ``np.arctan2``, whose
-SIMD results differ from libm's ``atan2`` in the last bit on this machine. The tests compare
-each kernel with its specification. Kept apart from those modules so the controllers, which
+Generator (``bitgen``). Distances and bearings use ``math.hypot`` and
+``math.atan2``, which numba takes from libm as numpy's ``np.hypot`` and ``np.arctan2`` do on
+this machine (numpy 2.4 on AVX2 has no SIMD arctan2 for float64). The tests compare each
+kernel with its specification. Kept apart from those modules so the controllers, which
 import them, never load numba.
 """
 
@@ -51,13 +51,13 @@ def _chord(v, omega, dt):  # pragma: no cover - jit
     return v * dt * (math.sin(arg) / arg), half_turn
 
 
-@numba.njit(cache=True)
+@numba.njit(parallel=True, cache=True)
 def _advance_kernel(
     state, accel, normal, std, dt, a_max, beta_max, v_max, omega_max, out
 ):  # pragma: no cover - jit
     """``follower_step`` element by element, in numpy's operation order (bit for bit)."""
     n_worlds, n_robots = state.shape[:2]
-    for w in range(n_worlds):
+    for w in numba.prange(n_worlds):
         for i in range(n_robots):
             x, y, v, alpha, omega = (
                 state[w, i, 0],
@@ -199,27 +199,10 @@ def resolve_contacts(
     return obstacle, pair
 
 
-@numba.njit(cache=True)
-def _bearing_offsets_kernel(nav, followers, dx, dy):  # pragma: no cover - jit
-    """Offsets to every agent from each follower, (W, F, N), and to each follower from the
-    navigator in column N (the broadcast): ``dx``/``dy`` (W, F, N + 1)."""
-    n_worlds, n_followers = followers.shape[:2]
-    for w in range(n_worlds):
-        for f in range(n_followers):
-            x, y = followers[w, f, 0], followers[w, f, 1]
-            dx[w, f, 0], dy[w, f, 0] = nav[w, 0] - x, nav[w, 1] - y
-            for j in range(n_followers):
-                dx[w, f, j + 1] = followers[w, j, 0] - x
-                dy[w, f, j + 1] = followers[w, j, 1] - y
-            dx[w, f, n_followers + 1] = x - nav[w, 0]
-            dy[w, f, n_followers + 1] = y - nav[w, 1]
-
-
 @numba.njit(parallel=True, cache=True)
 def _agents_kernel(
-    dx,
-    dy,
-    bearing,
+    nav,
+    followers,
     heading,
     zone,
     range_std,
@@ -231,25 +214,35 @@ def _agents_kernel(
     out_broadcast,
     out_valid,
 ):  # pragma: no cover - jit
-    """``sensing.measure_agents`` element by element, in numpy's operation order, from the
-    offsets and world bearings of ``_bearing_offsets_kernel``."""
+    """``sensing.measure_agents`` element by element, in numpy's operation order: the offset
+    b - a to every agent b from follower a (the navigator is agent 0), and the broadcast
+    from the navigator to the follower."""
     n_worlds, n_followers = heading.shape
     n_agents = n_followers + 1
     for w in numba.prange(n_worlds):
         for f in range(n_followers):
+            x, y = followers[w, f, 0], followers[w, f, 1]
+            d_nav = 0.0
             for b in range(n_agents):
                 if b == f + 1:  # its own entry
                     out_range[w, f, b] = out_bearing[w, f, b] = math.nan
                     out_in_range[w, f, b] = False
                     continue
-                d = math.hypot(dx[w, f, b], dy[w, f, b])
+                if b == 0:
+                    dx, dy = nav[w, 0] - x, nav[w, 1] - y
+                else:
+                    dx, dy = followers[w, b - 1, 0] - x, followers[w, b - 1, 1] - y
+                d = math.hypot(dx, dy)
+                if b == 0:
+                    d_nav = d
                 out_in_range[w, f, b] = d <= zone
                 out_range[w, f, b] = d + range_std * noise[w, f, b]
-                a = bearing[w, f, b] - heading[w, f] + bearing_std * noise[w, f, n_agents + b]
+                a = math.atan2(dy, dx) - heading[w, f] + bearing_std * noise[w, f, n_agents + b]
                 out_bearing[w, f, b] = _wrap(a)
-            a = bearing[w, f, n_agents] + bearing_std * noise[w, f, 2 * n_agents]
+            dx, dy = x - nav[w, 0], y - nav[w, 1]
+            a = math.atan2(dy, dx) + bearing_std * noise[w, f, 2 * n_agents]
             out_broadcast[w, f] = _wrap(a)
-            out_valid[w, f] = math.hypot(dx[w, f, n_agents], dy[w, f, n_agents]) <= zone
+            out_valid[w, f] = d_nav <= zone  # hypot(-dx, -dy) is hypot(dx, dy), bit for bit
 
 
 def measure_agents(
@@ -266,16 +259,9 @@ def measure_agents(
 
     ``nav_m`` (W, 2), ``followers_m`` (W, F, 2), ``follower_heading_rad`` (W, F); ``normal``
     (W, F, 2N + 1) standard normal draws: N for the ranges, N for the bearings, one for the
-    broadcast. Bearings from ``np.arctan2`` (SIMD, unlike libm's), the rest jitted.
+    broadcast.
     """
     W, F = follower_heading_rad.shape
-    dx, dy = np.empty((W, F, F + 2)), np.empty((W, F, F + 2))  # (W, F, N + 1)
-    _bearing_offsets_kernel(
-        np.asarray(nav_m, dtype=np.float64),
-        np.asarray(followers_m, dtype=np.float64),
-        dx,
-        dy,
-    )
     out = {
         "range_m": np.empty((W, F, F + 1)),
         "bearing_rad": np.empty((W, F, F + 1)),
@@ -284,9 +270,8 @@ def measure_agents(
         "broadcast_valid": np.empty((W, F), dtype=bool),
     }
     _agents_kernel(
-        dx,
-        dy,
-        np.arctan2(dy, dx),
+        np.asarray(nav_m, dtype=np.float64),
+        np.asarray(followers_m, dtype=np.float64),
         np.asarray(follower_heading_rad, dtype=np.float64),
         float(connection_zone_m),
         float(range_noise_std_m),

@@ -11,6 +11,9 @@ call overhead.
 
 from __future__ import annotations
 
+import os
+from concurrent.futures import ThreadPoolExecutor
+
 import numpy as np
 
 STREAMS = ("scenario", "process", "lidar", "sensing", "navigator")
@@ -22,6 +25,38 @@ def world_generators(seed: int) -> dict[str, np.random.Generator]:
     return {name: np.random.Generator(np.random.PCG64(c)) for name, c in zip(STREAMS, children)}
 
 
+def fill_normal(generators: list[np.random.Generator], rows: np.ndarray, worlds) -> None:
+    """``generators[w].standard_normal(out=rows[w])`` for each of ``worlds``, in order per world.
+
+    Many worlds are split over the cores' threads: numpy releases the GIL while a Generator
+    fills an array, and each world's stream is its own, so the draws are the same whatever
+    thread makes them.
+    """
+    worlds = list(worlds)
+    if len(worlds) < _THREADED_MIN_WORLDS:
+        for w in worlds:
+            generators[w].standard_normal(out=rows[w])
+        return
+
+    def fill(chunk: list[int]) -> None:
+        for w in chunk:
+            generators[w].standard_normal(out=rows[w])
+
+    n = _pool()._max_workers
+    list(_pool().map(fill, [worlds[k::n] for k in range(n)]))
+
+
+_THREADED_MIN_WORLDS = 64  # below this, a thread hand-off costs more than the draws
+_POOL: ThreadPoolExecutor | None = None
+
+
+def _pool() -> ThreadPoolExecutor:
+    global _POOL
+    if _POOL is None:
+        _POOL = ThreadPoolExecutor(max_workers=os.cpu_count() or 1, thread_name_prefix="normals")
+    return _POOL
+
+
 class BlockNormal:
     """Standard normal draws of shape ``(n_worlds, *shape)`` per step, one stream per world."""
 
@@ -29,10 +64,8 @@ class BlockNormal:
         self, generators: list[np.random.Generator], shape: tuple[int, ...], block: int = 64
     ) -> None:
         self._gens = generators
-        self._shape = shape
         self._block = block
-        self._buf = np.empty((block, len(generators), *shape))  # (block, n_worlds, *shape)
-        self._world = np.empty((block, *shape))  # (block, *shape) one world's block, drawn
+        self._buf = np.empty((len(generators), block, *shape))  # (n_worlds, block, *shape)
         self._next = block
 
     def reseed(self, world: int, generator: np.random.Generator) -> None:
@@ -40,18 +73,16 @@ class BlockNormal:
         drawn from it now, so its draws are the new stream's in order, as for a fresh world."""
         self._gens[world] = generator
         if self._next < self._block:
-            rest = self._world[: self._block - self._next]
-            generator.standard_normal(out=rest)
-            self._buf[self._next :, world] = rest
+            generator.standard_normal(out=self._buf[world, self._next :])
 
     def draw(self) -> np.ndarray:
-        """Next step's draws, ``(n_worlds, *shape)``, contiguous."""
+        """Next step's draws, ``(n_worlds, *shape)`` (a view into the block)."""
         if self._next == self._block:
-            for w, g in enumerate(self._gens):
-                g.standard_normal(out=self._world)  # each world's steps in order, as numpy's
-                self._buf[:, w] = self._world
+            fill_normal(
+                self._gens, self._buf, range(len(self._gens))
+            )  # each world's steps in order
             self._next = 0
-        out = self._buf[self._next]
+        out = self._buf[:, self._next]
         self._next += 1
         return out
 
@@ -98,6 +129,6 @@ class NormalPool:
         size = self.buffer.shape[1]
         if n > size:
             raise ValueError(f"cannot reserve {n} draws from a pool of {size}")
-        for w in np.flatnonzero(size - self.cursor < n):
-            self._gens[w].standard_normal(out=self.buffer[w])
-            self.cursor[w] = 0
+        low = np.flatnonzero(size - self.cursor < n)
+        fill_normal(self._gens, self.buffer, low)
+        self.cursor[low] = 0
