@@ -18,6 +18,10 @@ from llvmlite import ir
 from numba import types
 from numba.extending import intrinsic
 
+from sim_world.jit_cache import drop_stale_caches
+
+drop_stale_caches(__file__)
+
 
 def addresses(generators: list[np.random.Generator]) -> np.ndarray:
     """(n, 2) uint64: each generator's ``next_double`` function and state addresses."""

@@ -23,7 +23,10 @@ import numpy as np
 from sim_world import bitgen, scenario
 from sim_world.contact import CONTACT_TOLERANCE_M
 from sim_world.dynamics import V, X, Y
+from sim_world.jit_cache import drop_stale_caches
 from sim_world.params import WorldParams
+
+drop_stale_caches(__file__)
 
 _TWO_PI = 2.0 * math.pi
 

@@ -15,6 +15,9 @@ import numba
 import numpy as np
 
 from sim_world.beams import BeamGeometry
+from sim_world.jit_cache import drop_stale_caches
+
+drop_stale_caches(__file__)
 
 
 def finalize_returns(

@@ -10,6 +10,9 @@ from __future__ import annotations
 import numba
 
 from formation_control.avoidance.kernel import LoopCylinders, robot_cylinders
+from sim_world.jit_cache import drop_stale_caches
+
+drop_stale_caches(__file__)
 
 _robot = numba.njit(cache=True)(robot_cylinders)
 
