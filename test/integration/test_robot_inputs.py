@@ -232,7 +232,10 @@ def test_commands_at_the_control_rate_and_a_disc_ahead_makes_the_robot_slow_and_
     assert clear_path[-1, 1] > 1.0 and np.abs(clear_path[:, 2]).max() < 0.3
 
     disc = (1.6, 0.0, 0.3)  # on the path, 1.3 m ahead of the robot's front
-    _, path, speeds = drive([disc], 10.0)
+    # 15 s: near the disc the robot creeps along it at min_avoid_speed (0.05 m/s) while the
+    # speed cap is below that, for 1-3 s of its own time in idle and loaded runs; past the disc
+    # centre at 10 s in most runs (x 1.8-3.0 m), once still creeping (x 1.1 m)
+    _, path, speeds = drive([disc], 15.0)
     gap = np.hypot(path[:, 1] - disc[0], path[:, 2] - disc[1]) - disc[2]
     # no contact; the closest approach varies with which scan each tick sees (0.10-0.20 m from
     # the disc's edge in ten runs, idle and loaded) and the footprint is 0.07 m
