@@ -42,19 +42,28 @@ def fill_normal(generators: list[np.random.Generator], rows: np.ndarray, worlds)
         for w in chunk:
             generators[w].standard_normal(out=rows[w])
 
-    n = _pool()._max_workers
-    list(_pool().map(fill, [worlds[k::n] for k in range(n)]))
+    list(_pool().map(fill, [worlds[k::_THREADS] for k in range(_THREADS)]))
 
 
 _THREADED_MIN_WORLDS = 64  # below this, a thread hand-off costs more than the draws
+_THREADS = os.cpu_count() or 1
 _POOL: ThreadPoolExecutor | None = None
 
 
 def _pool() -> ThreadPoolExecutor:
     global _POOL
     if _POOL is None:
-        _POOL = ThreadPoolExecutor(max_workers=os.cpu_count() or 1, thread_name_prefix="normals")
+        _POOL = ThreadPoolExecutor(max_workers=_THREADS, thread_name_prefix="normals")
     return _POOL
+
+
+def _forget_pool() -> None:
+    """A forked child has none of the parent's threads: it starts its own pool."""
+    global _POOL
+    _POOL = None
+
+
+os.register_at_fork(after_in_child=_forget_pool)
 
 
 class BlockNormal:
