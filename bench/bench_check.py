@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 from pathlib import Path
 
@@ -29,7 +30,13 @@ def main() -> int:
         if best < floor:
             failed.append(size)
     if failed:
-        print(f"bench-check: slower than {FLOORS} at {', '.join(failed)} worlds", file=sys.stderr)
+        load = os.getloadavg()[0]
+        print(
+            f"bench-check: slower than {FLOORS} at {', '.join(failed)} worlds (load average "
+            f"{load:.1f} on {os.cpu_count()} cores: beside another busy process numba's "
+            "threads wait for a core; docs/PERFORMANCE.md)",
+            file=sys.stderr,
+        )
         return 1
     return 0
 
