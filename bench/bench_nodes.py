@@ -3,8 +3,12 @@ processes, lockstep steps/s of the whole trial for 4 and 8 followers, RSS per no
 then real-time trials of 4, 8 and 16 followers (one process each): the simulator's achieved
 rate, the share of commands later than one period, CPU % and RSS per node and in all.
 
-Targets (issue 5): compute p99 <= 1 ms, scan -> cmd p99 <= 5 ms, controller node RSS <= 150 MB.
-Run alone: the figures are for this machine with nothing else running.
+Targets: compute p99 <= 1 ms and scan -> cmd p99 <= 5 ms (issue 5); in the real-time trial with
+16 followers at 10 Hz, at most 1 % of commands later than one period, and controller node RSS
+<= 150 MB (issue 15). "Steps no command stamped": the share of (follower, step) whose step
+stamp no recorded command of that follower carries (each ``sync: scan`` command carries its
+scan's stamp). Run alone: the figures are for
+this machine with nothing else running.
 """
 
 from __future__ import annotations

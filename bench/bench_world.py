@@ -13,6 +13,7 @@ from __future__ import annotations
 import argparse
 import json
 import time
+from pathlib import Path
 
 import numpy as np
 
@@ -83,6 +84,8 @@ def main() -> None:
     )
     parser.add_argument("--no-vmas", action="store_true", help="skip VMAS even if installed")
     args = parser.parse_args()
+    if args.json and not Path(args.json).resolve().parent.is_dir():
+        parser.error(f"--json {args.json}: no directory {Path(args.json).resolve().parent}")
     with_vmas = vmas_installed() and not args.no_vmas
     rates = {str(n): bench(n, args.seconds) for n in args.worlds}
     vmas_rates = {str(n): bench_vmas(n, args.seconds) for n in args.worlds} if with_vmas else {}

@@ -7,7 +7,7 @@ import json
 import sys
 from dataclasses import replace
 from pathlib import Path
-from typing import Callable
+from typing import Callable, NoReturn
 
 from formation_control.avoidance.costs import COSTS
 from formation_control.methods import METHODS, controller_factory, is_method
@@ -185,6 +185,8 @@ def cmd_train(args: argparse.Namespace) -> int:
     out = Path(args.out)
     if args.resume and args.overwrite:
         raise ValueError("--resume continues the run in --out, --overwrite replaces it: pick one")
+    if args.resume and not (out / "checkpoint.pt").is_file():
+        raise ValueError(f"nothing to resume in {out}: no checkpoint.pt")
     if out.exists() and any(out.iterdir()) and not (args.overwrite or args.resume):
         raise ValueError(
             f"{out} is not empty (pass --overwrite to replace its run, or --resume to continue it)"
@@ -220,7 +222,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     for c in costs:
         if c not in COSTS:
             raise ValueError(f"cost must be one of {', '.join(COSTS)}, got '{c}'")
-    seeds = [int(s) for s in args.seeds.split(",") if s.strip()]
+    seeds = args.seeds
     out = Path(args.out)
     runs = grid_runs(costs, seeds, args.option)
     check_runs(runs, out)
@@ -389,8 +391,31 @@ def method_name(name: str) -> str:
     return name
 
 
+class Parser(argparse.ArgumentParser):
+    """argparse with its errors on one line (the usage is one ``--help`` away)."""
+
+    def error(self, message: str) -> NoReturn:
+        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
+def seed(text: str) -> int:
+    """An argparse type: a world seed, a non-negative integer."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"a seed is an integer, got '{text}'") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"a seed is >= 0, got {value}")
+    return value
+
+
+def seed_list(text: str) -> list[int]:
+    """An argparse type: comma-separated world seeds."""
+    return [seed(s.strip()) for s in text.split(",") if s.strip()]
+
+
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="formation-control", description=__doc__)
+    parser = Parser(prog="formation-control", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
     sim = sub.add_parser(
         "simulate", help="run the offline simulator with a controller; write metrics and plots"
@@ -405,7 +430,7 @@ def build_parser() -> argparse.ArgumentParser:
         "--steps", type=int, default=500, help="steps per episode, dt = 0.1 s (default: 500)"
     )
     sim.add_argument(
-        "--seed", type=int, default=0, help="world seed of the first episode (default: 0)"
+        "--seed", type=seed, default=0, help="world seed of the first episode (default: 0)"
     )
     sim.add_argument(
         "--episodes",
@@ -480,7 +505,7 @@ def build_parser() -> argparse.ArgumentParser:
         default=1000,
         help="simulator steps, in either mode (default 1000; at least 1: a demo ends)",
     )
-    demo.add_argument("--seed", type=int, default=0, help="world seed (default 0)")
+    demo.add_argument("--seed", type=seed, default=0, help="world seed (default 0)")
     demo.add_argument(
         "--controller",
         default="ddpg-stream",
@@ -582,7 +607,9 @@ def build_parser() -> argparse.ArgumentParser:
         "(with sweep.json) are skipped when the sweep runs again. Needs the 'sweep' extra.",
     )
     sw.add_argument("--costs", required=True, help=f"comma-separated, of {', '.join(COSTS)}")
-    sw.add_argument("--seeds", default="0", help="comma-separated training seeds (default 0)")
+    sw.add_argument(
+        "--seeds", type=seed_list, default=[0], help="comma-separated training seeds (default 0)"
+    )
     sw.add_argument(
         "--option",
         action="append",
@@ -621,6 +648,12 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+INTERRUPTED_HINT = {
+    "train": "; the same command with --resume continues from its last checkpoint",
+    "sweep": "; the same command continues it (finished runs skipped, the others resumed)",
+}
+
+
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
@@ -628,6 +661,10 @@ def main(argv: list[str] | None = None) -> int:
     except (ValueError, FileNotFoundError) as exc:
         print(f"formation-control {args.command}: error: {exc}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:
+        hint = INTERRUPTED_HINT.get(args.command, "")
+        print(f"formation-control {args.command}: interrupted{hint}", file=sys.stderr)
+        return 130
 
 
 if __name__ == "__main__":

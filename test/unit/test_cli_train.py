@@ -5,6 +5,7 @@ import shlex
 
 import pytest
 
+from formation_control import cli
 from formation_control.cli import build_parser, train_config
 from formation_control.training.config import DDPGConfig, EnvParams, recipe
 
@@ -51,7 +52,39 @@ def test_options_override_the_recipe_and_nothing_else():
 def test_bad_options_are_one_line_errors(line, message, capsys):
     with pytest.raises(SystemExit):
         parse(f"train --cost stream --out /tmp/x {line}")
-    assert message in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert message in err and err.count("\n") == 1, err  # no usage block before it
+
+
+@pytest.mark.parametrize("command", ["simulate --seed -3", "sweep --costs stream --seeds 0,x"])
+def test_bad_seeds_name_their_option(command, capsys):
+    with pytest.raises(SystemExit):
+        parse(command)
+    err = capsys.readouterr().err
+    assert "argument --seed" in err and err.count("\n") == 1, err
+
+
+def test_resume_without_a_checkpoint_writes_nothing(tmp_path, capsys):
+    out = tmp_path / "never"
+    assert cli.main(["train", "--cost", "stream", "--resume", "--out", str(out)]) == 2
+    assert "nothing to resume" in capsys.readouterr().err and not out.exists()
+
+
+def test_an_interrupted_train_says_how_to_go_on(monkeypatch, capsys):
+    def interrupted(args):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(
+        cli, "build_parser", lambda: _with_func(build_parser(), "train", interrupted)
+    )
+    assert cli.main(["train", "--cost", "stream", "--out", "/tmp/x"]) == 130
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "--resume continues" in err, err
+
+
+def _with_func(parser, command, func):
+    parser._subparsers._group_actions[0].choices[command].set_defaults(func=func)
+    return parser
 
 
 def test_too_short_a_run_is_refused_not_silently_changed():
