@@ -6,10 +6,11 @@ Each follows its numpy specification operation for operation, so results are bit
 ``sensing.measure_agents`` with the noise scaled inside; ``navigator_advance`` =
 ``navigator.navigator_step`` + ``goal_reached``; ``respawn_obstacles`` =
 ``scenario.outside_square`` + ``respawn_obstacle`` per obstacle out, drawing from each world's
-Generator (``bitgen``). Distances and bearings use ``math.hypot`` and
-``math.atan2``, which numba takes from libm as numpy's ``np.hypot`` and ``np.arctan2`` do on
-this machine (numpy 2.4 on AVX2 has no SIMD arctan2 for float64). The tests compare each
-kernel with its specification. Kept apart from those modules so the controllers, which
+Generator (``bitgen``). Distances and the agents' bearings use ``math.hypot`` and
+``math.atan2``, which numba takes from libm, as ``np.hypot`` and the specification's libm
+``atan2`` do (``np.arctan2`` is SIMD on some CPUs); the navigator's bearing to its goal still
+comes from ``np.arctan2``, as its specification's. The tests compare each kernel with its
+specification. Kept apart from those modules so the controllers, which
 import them, never load numba.
 """
 

@@ -11,10 +11,9 @@ call overhead.
 
 from __future__ import annotations
 
-import os
-from concurrent.futures import ThreadPoolExecutor
-
 import numpy as np
+
+from sim_world.threads import over_worlds
 
 STREAMS = ("scenario", "process", "lidar", "sensing", "navigator")
 
@@ -26,44 +25,15 @@ def world_generators(seed: int) -> dict[str, np.random.Generator]:
 
 
 def fill_normal(generators: list[np.random.Generator], rows: np.ndarray, worlds) -> None:
-    """``generators[w].standard_normal(out=rows[w])`` for each of ``worlds``, in order per world.
+    """``generators[w].standard_normal(out=rows[w])`` for each of ``worlds``, in order per world,
+    the worlds split over the cores (``threads.over_worlds``: numpy releases the GIL while a
+    Generator fills an array, and each world's stream is its own)."""
 
-    Many worlds are split over the cores' threads: numpy releases the GIL while a Generator
-    fills an array, and each world's stream is its own, so the draws are the same whatever
-    thread makes them.
-    """
-    worlds = list(worlds)
-    if len(worlds) < _THREADED_MIN_WORLDS:
-        for w in worlds:
-            generators[w].standard_normal(out=rows[w])
-        return
-
-    def fill(chunk: list[int]) -> None:
+    def fill(chunk) -> None:
         for w in chunk:
             generators[w].standard_normal(out=rows[w])
 
-    list(_pool().map(fill, [worlds[k::_THREADS] for k in range(_THREADS)]))
-
-
-_THREADED_MIN_WORLDS = 64  # below this, a thread hand-off costs more than the draws
-_THREADS = os.cpu_count() or 1
-_POOL: ThreadPoolExecutor | None = None
-
-
-def _pool() -> ThreadPoolExecutor:
-    global _POOL
-    if _POOL is None:
-        _POOL = ThreadPoolExecutor(max_workers=_THREADS, thread_name_prefix="normals")
-    return _POOL
-
-
-def _forget_pool() -> None:
-    """A forked child has none of the parent's threads: it starts its own pool."""
-    global _POOL
-    _POOL = None
-
-
-os.register_at_fork(after_in_child=_forget_pool)
+    over_worlds(fill, list(worlds))
 
 
 class BlockNormal:

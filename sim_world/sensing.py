@@ -6,6 +6,7 @@ own frame (antenna array on the robot); the navigator broadcasts world-frame bea
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -37,10 +38,18 @@ class Measurements:
         return np.stack([d * np.cos(th), d * np.sin(th)], axis=-1)
 
 
+_LIBM_ATAN2 = np.frompyfunc(math.atan2, 2, 1)
+
+
 def relative_geometry(agent_pos_m: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Pairwise distance and world bearing from agent a to agent b: (W, N, N) each."""
+    """Pairwise distance and world bearing from agent a to agent b: (W, N, N) each.
+
+    The bearing is libm's ``atan2``, as the jitted kernel takes it: ``np.arctan2`` is SIMD on
+    some CPUs (SVML on AVX-512), where its last bit differs, so the world's numbers would
+    depend on the host."""
     diff = agent_pos_m[:, None, :, :] - agent_pos_m[:, :, None, :]  # (W, N, N, 2): b - a
-    return np.hypot(diff[..., 0], diff[..., 1]), np.arctan2(diff[..., 1], diff[..., 0])
+    bearing = _LIBM_ATAN2(diff[..., 1], diff[..., 0]).astype(np.float64)
+    return np.hypot(diff[..., 0], diff[..., 1]), bearing
 
 
 def measure_agents(
