@@ -57,9 +57,8 @@ class BlockNormal:
     def draw(self) -> np.ndarray:
         """Next step's draws, ``(n_worlds, *shape)`` (a view into the block)."""
         if self._next == self._block:
-            fill_normal(
-                self._gens, self._buf, range(len(self._gens))
-            )  # each world's steps in order
+            # each world's block of steps in order, as its Generator draws them
+            fill_normal(self._gens, self._buf, range(len(self._gens)))
             self._next = 0
         out = self._buf[:, self._next]
         self._next += 1

@@ -1,6 +1,6 @@
-"""One pool of threads per process for numpy work that releases the GIL (a Generator filling
-an array, a ufunc over a large array), so that a batch of worlds uses every core with numpy's
-own results, bit for bit, whatever thread computes them. numpy only."""
+"""One pool of threads per process for numpy work that releases the GIL (each world's
+Generator filling its noise block), so that a batch of worlds uses every core with numpy's own
+results, bit for bit, whatever thread computes them. numpy only."""
 
 from __future__ import annotations
 
