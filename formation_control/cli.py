@@ -398,14 +398,17 @@ class Parser(argparse.ArgumentParser):
         self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
 
 
+SEED_MAX = 2**31 - 1  # as the nodes' world_seed parameter and train's --seed allow
+
+
 def seed(text: str) -> int:
-    """An argparse type: a world seed, a non-negative integer."""
+    """An argparse type: a world seed, an integer in [0, SEED_MAX]."""
     try:
         value = int(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"a seed is an integer, got '{text}'") from None
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"a seed is >= 0, got {value}")
+    if not 0 <= value <= SEED_MAX:
+        raise argparse.ArgumentTypeError(f"a seed is in [0, {SEED_MAX}], got {value}")
     return value
 
 
