@@ -226,7 +226,6 @@ def _agents_kernel(
     for w in numba.prange(n_worlds):
         for f in range(n_followers):
             x, y = followers[w, f, 0], followers[w, f, 1]
-            d_nav = 0.0
             for b in range(n_agents):
                 if b == f + 1:  # its own entry
                     out_range[w, f, b] = out_bearing[w, f, b] = math.nan
@@ -237,8 +236,6 @@ def _agents_kernel(
                 else:
                     dx, dy = followers[w, b - 1, 0] - x, followers[w, b - 1, 1] - y
                 d = math.hypot(dx, dy)
-                if b == 0:
-                    d_nav = d
                 out_in_range[w, f, b] = d <= zone
                 out_range[w, f, b] = d + range_std * noise[w, f, b]
                 a = math.atan2(dy, dx) - heading[w, f] + bearing_std * noise[w, f, n_agents + b]
@@ -246,7 +243,8 @@ def _agents_kernel(
             dx, dy = x - nav[w, 0], y - nav[w, 1]
             a = math.atan2(dy, dx) + bearing_std * noise[w, f, 2 * n_agents]
             out_broadcast[w, f] = _wrap(a)
-            out_valid[w, f] = d_nav <= zone  # hypot(-dx, -dy) is hypot(dx, dy), bit for bit
+            # the navigator's distance: hypot(-dx, -dy) is hypot(dx, dy), bit for bit
+            out_valid[w, f] = out_in_range[w, f, 0]
 
 
 def measure_agents(
