@@ -185,8 +185,6 @@ def cmd_train(args: argparse.Namespace) -> int:
     out = Path(args.out)
     if args.resume and args.overwrite:
         raise ValueError("--resume continues the run in --out, --overwrite replaces it: pick one")
-    if args.resume and not (out / "checkpoint.pt").is_file():
-        raise ValueError(f"nothing to resume in {out}: no checkpoint.pt")
     if out.exists() and any(out.iterdir()) and not (args.overwrite or args.resume):
         raise ValueError(
             f"{out} is not empty (pass --overwrite to replace its run, or --resume to continue it)"

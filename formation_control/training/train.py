@@ -187,7 +187,6 @@ def train(
     """Train (or, with ``resume``, continue the unfinished run in ``out``), export and return a
     summary {wall_s, updates, export_max_abs_diff, ...}."""
     world = world or WorldParams()
-    out.mkdir(parents=True, exist_ok=True)
     torch.set_num_threads(cfg.threads)
     numba.set_num_threads(min(cfg.threads, numba.config.NUMBA_NUM_THREADS))
     torch.manual_seed(cfg.seed)
@@ -196,6 +195,7 @@ def train(
     )  # exploration noise, random warm-up actions, minibatches
     run_config = {"ddpg": cfg.to_dict(), "world": asdict(world), "command": command}
     saved = checkpoint.load(out, json.loads(json.dumps(run_config))) if resume else None
+    out.mkdir(parents=True, exist_ok=True)  # after the resume checks: a refused one writes nothing
     if saved is None:
         (out / "config.json").write_text(json.dumps(run_config, indent=2) + "\n")
 
