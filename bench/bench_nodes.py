@@ -7,8 +7,7 @@ Targets: compute p99 <= 1 ms and scan -> cmd p99 <= 5 ms (issue 5); in the real-
 16 followers at 10 Hz, at most 1 % of commands later than one period, and controller node RSS
 <= 150 MB (issue 15). "Steps no command stamped": the share of (follower, step) whose step
 stamp no recorded command of that follower carries (each ``sync: scan`` command carries its
-scan's stamp). Run alone: the figures are for
-this machine with nothing else running.
+scan's stamp). Run alone: the figures are for this machine with nothing else running.
 """
 
 from __future__ import annotations
