@@ -6,9 +6,20 @@ Input layout: ``[a_mps2, beta_radps2]``.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 X, Y, V, ALPHA, OMEGA = range(5)
+
+_LIBM_ATAN2 = np.frompyfunc(math.atan2, 2, 1)
+
+
+def libm_atan2(y: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """Element-wise libm ``atan2``, as the jitted kernels take it: ``np.arctan2`` is SIMD on
+    some CPUs (SVML on AVX-512), where its last bit differs, so the world's numbers would
+    depend on the host."""
+    return np.asarray(_LIBM_ATAN2(y, x), dtype=np.float64)
 
 
 def wrap_angle(angle_rad: np.ndarray) -> np.ndarray:

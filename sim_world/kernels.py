@@ -4,13 +4,12 @@ Each follows its numpy specification operation for operation, so results are bit
 ``follower_step`` = ``dynamics.clip_inputs`` -> ``unicycle_step`` -> ``+ process_noise`` ->
 ``apply_limits``; ``resolve_contacts`` = ``contact.resolve_contacts``; ``measure_agents`` =
 ``sensing.measure_agents`` with the noise scaled inside; ``navigator_advance`` =
-``navigator.navigator_step`` + ``goal_reached``; ``respawn_obstacles`` =
+``navigator.navigator_step`` + ``goal_reached`` + ``scenario.next_goal``; ``respawn_obstacles`` =
 ``scenario.outside_square`` + ``respawn_obstacle`` per obstacle out, drawing from each world's
-Generator (``bitgen``). Distances and the agents' bearings use ``math.hypot`` and
-``math.atan2``, which numba takes from libm, as ``np.hypot`` and the specification's libm
-``atan2`` do (``np.arctan2`` is SIMD on some CPUs); the navigator's bearing to its goal still
-comes from ``np.arctan2``, as its specification's. The tests compare each kernel with its
-specification. Kept apart from those modules so the controllers, which
+Generator (``bitgen``). Distances and bearings use ``math.hypot`` and
+``math.atan2``, which numba takes from libm, as ``np.hypot`` and the specifications'
+``dynamics.libm_atan2`` do (``np.arctan2`` is SIMD on some CPUs). The tests compare each
+kernel with its specification. Kept apart from those modules so the controllers, which
 import them, never load numba.
 """
 
@@ -30,6 +29,7 @@ from sim_world.params import WorldParams
 drop_stale_caches(__file__)
 
 _TWO_PI = 2.0 * math.pi
+_DEG_TO_RAD = math.pi / 180.0  # math.radians's factor (CPython: x * (pi / 180))
 
 
 @numba.njit(cache=True, inline="always")
@@ -352,15 +352,18 @@ def respawn_obstacles(
         raise ValueError(f"world {failed}: {scenario.respawn_failure(params)}")
 
 
-@numba.njit(cache=True)
+@numba.njit(parallel=True, cache=True)
 def _navigator_kernel(
-    state, goal, bearing, dt, dv, v_max, gain, omega_max, tolerance, out, reached
+    state, goal, bitgens, dt, dv, v_max, gain, omega_max, tolerance, goal_min, goal_max, spread
 ):  # pragma: no cover - jit
-    """``navigator.navigator_step`` then ``goal_reached`` element by element, in numpy's
-    operation order, from the bearings to the goals (``np.arctan2``, SIMD, as the spec's)."""
-    for w in range(state.shape[0]):
+    """``navigator.navigator_step``, ``goal_reached`` and, where reached, ``next_goal`` (its
+    two draws from the world's navigator stream, ``bitgens`` (W, 2), and its degrees to
+    radians as ``math.radians``), element by element in numpy's operation order. Returns the
+    next state; the next goals are written into ``goal`` (W, 2)."""
+    out = np.empty_like(state)
+    for w in numba.prange(state.shape[0]):
         x, y, v, alpha = state[w, 0], state[w, 1], state[w, 2], state[w, 3]
-        err = _wrap(bearing[w] - alpha)
+        err = _wrap(math.atan2(goal[w, 1] - y, goal[w, 0] - x) - alpha)
         v = min(v + dv, v_max)
         omega = min(max(gain * err, -omega_max), omega_max)
         chord, half_turn = _chord(v, omega, dt)
@@ -370,27 +373,32 @@ def _navigator_kernel(
         out[w, 2] = v + dt * 0.0
         out[w, 3] = _wrap(alpha + dt * omega)
         out[w, 4] = omega + dt * 0.0
-        reached[w] = math.hypot(goal[w, 0] - out[w, 0], goal[w, 1] - out[w, 1]) <= tolerance
+        if math.hypot(goal[w, 0] - out[w, 0], goal[w, 1] - out[w, 1]) <= tolerance:
+            dist = bitgen.uniform(bitgens[w], goal_min, goal_max)
+            bearing = out[w, 3] + bitgen.uniform(bitgens[w], -spread, spread) * _DEG_TO_RAD
+            goal[w, 0] = goal[w, 0] + dist * math.cos(bearing)
+            goal[w, 1] = goal[w, 1] + dist * math.sin(bearing)
+    return out
 
 
 def navigator_advance(
-    state: np.ndarray, goal_m: np.ndarray, params: WorldParams
-) -> tuple[np.ndarray, np.ndarray]:
-    """``navigator.navigator_step`` and ``goal_reached`` of the new state in one pass (they are
-    its specification and the test's reference): the next state (W, 5) and reached (W,)."""
-    bearing = np.arctan2(goal_m[:, 1] - state[:, 1], goal_m[:, 0] - state[:, 0])
-    out, reached = np.empty_like(state), np.empty(state.shape[0], dtype=bool)
-    _navigator_kernel(
+    state: np.ndarray, goal_m: np.ndarray, params: WorldParams, bitgens: np.ndarray
+) -> np.ndarray:
+    """``Navigators.step``'s specification in one pass (``navigator_step``, ``goal_reached``,
+    ``scenario.next_goal``: the test's reference): the next state (W, 5), and the next goal of
+    every world that reached its own written into ``goal_m`` (W, 2), drawn from the navigator
+    streams whose ``bitgen.addresses`` are ``bitgens`` (W, 2)."""
+    return _navigator_kernel(
         state,
         goal_m,
-        bearing,
+        bitgens,
         params.dt_s,
         params.nav_a_max_mps2 * params.dt_s,
         params.nav_v_max_mps,
         params.nav_heading_gain,
         params.nav_omega_max_radps,
         params.nav_goal_tolerance_m,
-        out,
-        reached,
+        params.nav_goal_min_m,
+        params.nav_goal_max_m,
+        params.nav_goal_spread_deg,
     )
-    return out, reached

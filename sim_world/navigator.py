@@ -12,17 +12,19 @@ from typing import Callable, Iterable, Sequence
 
 import numpy as np
 
-from sim_world.dynamics import ALPHA, OMEGA, V, X, Y, unicycle_step, wrap_angle
+from sim_world.dynamics import ALPHA, OMEGA, V, X, Y, libm_atan2, unicycle_step, wrap_angle
 from sim_world.params import WorldParams
 from sim_world.scenario import next_goal
 
-Advance = Callable[[np.ndarray, np.ndarray, WorldParams], tuple[np.ndarray, np.ndarray]]
+# advance(state, goal_m, params) -> next state, with each reaching world's next goal drawn
+# into goal_m in place, from that world's navigator generator
+Advance = Callable[[np.ndarray, np.ndarray, WorldParams], np.ndarray]
 
 
 def navigator_step(state: np.ndarray, goal_m: np.ndarray, params: WorldParams) -> np.ndarray:
     """Next navigator state. ``state`` (W, 5), ``goal_m`` (W, 2); returns (W, 5)."""
     to_goal = goal_m - state[:, [X, Y]]
-    err = wrap_angle(np.arctan2(to_goal[:, 1], to_goal[:, 0]) - state[:, ALPHA])
+    err = wrap_angle(libm_atan2(to_goal[:, 1], to_goal[:, 0]) - state[:, ALPHA])
     cmd = state.copy()
     cmd[:, V] = np.minimum(state[:, V] + params.nav_a_max_mps2 * params.dt_s, params.nav_v_max_mps)
     cmd[:, OMEGA] = np.clip(
@@ -48,10 +50,10 @@ class Navigators:
 
     def __init__(self, params: WorldParams, generators: Sequence[np.random.Generator]) -> None:
         self.params = params
-        self._rngs = list(generators)
-        self.state = np.zeros((len(self._rngs), 5))  # (W, 5) [x, y, v, alpha, omega]
-        self.goal_m = np.zeros((len(self._rngs), 2))  # (W, 2)
-        self.reset_at(range(len(self._rngs)))
+        self.generators = list(generators)  # (W,) each world's navigator stream
+        self.state = np.zeros((len(self.generators), 5))  # (W, 5) [x, y, v, alpha, omega]
+        self.goal_m = np.zeros((len(self.generators), 2))  # (W, 2)
+        self.reset_at(range(len(self.generators)))
 
     def reset_at(
         self, worlds: Iterable[int], generators: Sequence[np.random.Generator] | None = None
@@ -60,8 +62,8 @@ class Navigators:
         world)."""
         for k, w in enumerate(worlds):
             if generators is not None:
-                self._rngs[w] = generators[k]
-            rng = self._rngs[w]
+                self.generators[w] = generators[k]
+            rng = self.generators[w]
             self.state[w] = 0.0
             self.state[w, ALPHA] = rng.uniform(-math.pi, math.pi)
             self.goal_m[w] = next_goal(
@@ -70,16 +72,15 @@ class Navigators:
 
     def step(self, advance: Advance | None = None) -> np.ndarray:
         """Advance every world one dt; a world that reaches its goal draws the next one.
-        ``advance(state, goal, params) -> (state, reached)`` is ``navigator_step`` and
-        ``goal_reached`` (default) or the jitted ``kernels.navigator_advance``. Returns the new
-        state (W, 5)."""
-        if advance is None:
-            self.state = navigator_step(self.state, self.goal_m, self.params)
-            reached = goal_reached(self.state, self.goal_m, self.params)
-        else:
-            self.state, reached = advance(self.state, self.goal_m, self.params)
-        for w in np.flatnonzero(reached):
+        ``advance`` is the jitted ``kernels.navigator_advance`` bound to these generators'
+        addresses; without it, the specification (``navigator_step``, ``goal_reached``,
+        ``scenario.next_goal``). Returns the new state (W, 5)."""
+        if advance is not None:
+            self.state = advance(self.state, self.goal_m, self.params)
+            return self.state
+        self.state = navigator_step(self.state, self.goal_m, self.params)
+        for w in np.flatnonzero(goal_reached(self.state, self.goal_m, self.params)):
             self.goal_m[w] = next_goal(
-                self.params, self._rngs[w], self.goal_m[w], self.state[w, ALPHA]
+                self.params, self.generators[w], self.goal_m[w], self.state[w, ALPHA]
             )
         return self.state

@@ -6,12 +6,11 @@ own frame (antenna array on the robot); the navigator broadcasts world-frame bea
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
 
-from sim_world.dynamics import wrap_angle
+from sim_world.dynamics import libm_atan2, wrap_angle
 
 
 @dataclass
@@ -38,18 +37,11 @@ class Measurements:
         return np.stack([d * np.cos(th), d * np.sin(th)], axis=-1)
 
 
-_LIBM_ATAN2 = np.frompyfunc(math.atan2, 2, 1)
-
-
 def relative_geometry(agent_pos_m: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Pairwise distance and world bearing from agent a to agent b: (W, N, N) each.
-
-    The bearing is libm's ``atan2``, as the jitted kernel takes it: ``np.arctan2`` is SIMD on
-    some CPUs (SVML on AVX-512), where its last bit differs, so the world's numbers would
-    depend on the host."""
+    """Pairwise distance and world bearing (libm's ``atan2``) from agent a to agent b:
+    (W, N, N) each."""
     diff = agent_pos_m[:, None, :, :] - agent_pos_m[:, :, None, :]  # (W, N, N, 2): b - a
-    bearing = _LIBM_ATAN2(diff[..., 1], diff[..., 0]).astype(np.float64)
-    return np.hypot(diff[..., 0], diff[..., 1]), bearing
+    return np.hypot(diff[..., 0], diff[..., 1]), libm_atan2(diff[..., 1], diff[..., 0])
 
 
 def measure_agents(

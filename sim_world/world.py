@@ -7,6 +7,7 @@ contacts -> navigator goals -> obstacle respawn.
 
 from __future__ import annotations
 
+from functools import partial
 from typing import Iterable, Sequence
 
 import numpy as np
@@ -53,6 +54,7 @@ class World:
         self._scenario_rng = [g["scenario"] for g in gens]
         self._scenario_bits = addresses(self._scenario_rng)  # (W, 2) for the jitted respawns
         self.navigators = Navigators(p, [g["navigator"] for g in gens])
+        self._navigator_bits = addresses(self.navigators.generators)  # (W, 2) for its kernel
         self._process = block_normal(gens, "process", (F, 5), np.any(self._noise_std > 0))
         self._lidar = NormalPool([g["lidar"] for g in gens])
         self._sensing = block_normal(
@@ -71,15 +73,16 @@ class World:
         self._place(range(W))
 
     def __getstate__(self) -> dict:
-        """For copy and pickle: the respawn kernels' addresses point into this process's
+        """For copy and pickle: the kernels' generator addresses point into this process's
         generators, so a copy drops them and takes its own generators' (``__setstate__``)."""
         state = self.__dict__.copy()
-        del state["_scenario_bits"]
+        del state["_scenario_bits"], state["_navigator_bits"]
         return state
 
     def __setstate__(self, state: dict) -> None:
         self.__dict__.update(state)
         self._scenario_bits = addresses(self._scenario_rng)
+        self._navigator_bits = addresses(self.navigators.generators)
 
     def reset(self) -> None:
         """Start every world afresh from its seed: followers on their slots, at rest.
@@ -119,6 +122,7 @@ class World:
             self._lidar.reseed(w, g["lidar"])
             self._sensing.reseed(w, g["sensing"])
         self.navigators.reset_at(worlds, [g["navigator"] for g in gens])
+        self._navigator_bits[worlds] = addresses([g["navigator"] for g in gens])
         self._place(worlds)
 
     def _place(self, worlds: Iterable[int]) -> None:
@@ -164,7 +168,9 @@ class World:
             p.omega_max_radps,
         )
         if nav_state is None:
-            nav_state = self.navigators.step(navigator_advance)
+            nav_state = self.navigators.step(
+                partial(navigator_advance, bitgens=self._navigator_bits)
+            )
         self.nav_state = np.array(nav_state, dtype=np.float64)
         self.obstacle_contact, self.pair_contact = resolve_contacts(
             self.state, self.obs_centre_m, self.obs_radius_m, p.body_radius_m

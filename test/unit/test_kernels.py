@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 from sim_world import contact, kernels, sensing
+from sim_world.bitgen import addresses
 from sim_world.dynamics import apply_limits, clip_inputs, process_noise, unicycle_step
 from sim_world.params import WorldParams
 
@@ -78,7 +79,6 @@ def test_respawn_obstacles_is_the_numpy_specification(seed):
     """Draw for draw from each world's own Generator: the same obstacles, and every stream left
     where the numpy loop leaves it."""
     from sim_world import scenario
-    from sim_world.bitgen import addresses
 
     rng = np.random.default_rng(seed)
     W, F, n_obs = 100, 4, 5
@@ -103,7 +103,6 @@ def test_respawn_obstacles_is_the_numpy_specification(seed):
 
 
 def test_respawn_obstacles_refuses_impossible_placements():
-    from sim_world.bitgen import addresses
 
     far = WorldParams(area_half_width_m=3.0, respawn_ahead_m=5.0)  # 5 m > the square's corner
     centres, radii = np.full((2, 1, 2), 10.0), np.full((2, 1), 0.3)
@@ -121,6 +120,7 @@ def test_respawn_obstacles_refuses_impossible_placements():
 
 def test_navigator_advance_is_the_numpy_specification():
     from sim_world.navigator import goal_reached, navigator_step
+    from sim_world.scenario import next_goal
 
     rng = np.random.default_rng(3)
     W = 400
@@ -131,10 +131,36 @@ def test_navigator_advance_is_the_numpy_specification():
     goal = state[:, :2] + rng.uniform(-1.0, 1.0, size=(W, 2))
     goal[:50] = state[:50, :2]  # on the goal already: reached, zero heading error
     expected = navigator_step(state, goal, P)
-    fast, reached = kernels.navigator_advance(state, goal, P)
+    reached = goal_reached(expected, goal, P)
+    spec_rngs = [np.random.default_rng(2000 + w) for w in range(W)]
+    expected_goal = goal.copy()
+    for w in np.flatnonzero(reached):
+        expected_goal[w] = next_goal(P, spec_rngs[w], goal[w], expected[w, 3])
+    fast_rngs = [np.random.default_rng(2000 + w) for w in range(W)]
+    fast = kernels.navigator_advance(state, goal, P, addresses(fast_rngs))
     assert np.array_equal(fast, expected)
-    assert np.array_equal(reached, goal_reached(expected, goal, P))
+    assert np.array_equal(goal, expected_goal)
+    assert [_bits(g) for g in fast_rngs] == [_bits(g) for g in spec_rngs]
     assert reached.any() and not reached.all()
+
+
+def test_jitted_navigators_drive_the_specifications_paths_and_goals():
+    from functools import partial
+
+    from sim_world.navigator import Navigators
+
+    fast_params = WorldParams(nav_goal_min_m=1.0, nav_goal_max_m=2.0)  # goals reached often
+    spec = Navigators(fast_params, [np.random.default_rng(s) for s in range(8)])
+    rngs = [np.random.default_rng(s) for s in range(8)]
+    fast = Navigators(fast_params, rngs)
+    advance = partial(kernels.navigator_advance, bitgens=addresses(rngs))
+    goals = 0
+    for _ in range(300):
+        before = spec.goal_m.copy()
+        assert np.array_equal(fast.step(advance), spec.step())
+        assert np.array_equal(fast.goal_m, spec.goal_m)
+        goals += int((spec.goal_m != before).any(axis=1).sum())
+    assert goals > 20
 
 
 def test_wrap_is_wrap_angle_bit_for_bit():
