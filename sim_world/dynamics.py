@@ -6,20 +6,19 @@ Input layout: ``[a_mps2, beta_radps2]``.
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
+
+from sim_world.atan2 import atan2
 
 X, Y, V, ALPHA, OMEGA = range(5)
 
-_LIBM_ATAN2 = np.frompyfunc(math.atan2, 2, 1)
+_ATAN2 = np.frompyfunc(atan2, 2, 1)
 
 
-def libm_atan2(y: np.ndarray, x: np.ndarray) -> np.ndarray:
-    """Element-wise libm ``atan2``, as the jitted kernels take it: ``np.arctan2`` is SIMD on
-    some CPUs (SVML on AVX-512), where its last bit differs, so the world's numbers would
-    depend on the host."""
-    return np.asarray(_LIBM_ATAN2(y, x), dtype=np.float64)
+def atan2_array(y: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """Element-wise ``sim_world.atan2.atan2``, the world's bearing function: the numpy
+    specifications' copy of what the jitted kernels compute, bit for bit."""
+    return np.asarray(_ATAN2(y, x), dtype=np.float64)
 
 
 def wrap_angle(angle_rad: np.ndarray) -> np.ndarray:

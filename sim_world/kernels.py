@@ -6,10 +6,10 @@ Each follows its numpy specification operation for operation, so results are bit
 ``sensing.measure_agents`` with the noise scaled inside; ``navigator_advance`` =
 ``navigator.navigator_step`` + ``goal_reached`` + ``scenario.next_goal``; ``respawn_obstacles`` =
 ``scenario.outside_square`` + ``respawn_obstacle`` per obstacle out, drawing from each world's
-Generator (``bitgen``). Distances and bearings use ``math.hypot`` and
-``math.atan2``, which numba takes from libm, as ``np.hypot`` and the specifications'
-``dynamics.libm_atan2`` do (``np.arctan2`` is SIMD on some CPUs). The tests compare each
-kernel with its specification. Kept apart from those modules so the controllers, which
+Generator (``bitgen``). Distances use ``math.hypot``, which numba takes from
+libm, as ``np.hypot`` does; bearings the world's own ``atan2`` (``sim_world/atan2.py``), jitted
+here and applied element-wise by the specifications. The tests compare each kernel with its
+specification. Kept apart from those modules so the controllers, which
 import them, never load numba.
 """
 
@@ -20,7 +20,7 @@ import math
 import numba
 import numpy as np
 
-from sim_world import bitgen, scenario
+from sim_world import atan2, bitgen, scenario
 from sim_world.contact import CONTACT_TOLERANCE_M
 from sim_world.dynamics import V, X, Y
 from sim_world.jit_cache import drop_stale_caches
@@ -29,6 +29,7 @@ from sim_world.params import WorldParams
 drop_stale_caches(__file__)
 
 _TWO_PI = 2.0 * math.pi
+_atan2 = numba.njit(cache=True, inline="always")(atan2.atan2)
 _DEG_TO_RAD = math.pi / 180.0  # math.radians's factor (CPython: x * (pi / 180))
 
 
@@ -238,10 +239,10 @@ def _agents_kernel(
                 d = math.hypot(dx, dy)
                 out_in_range[w, f, b] = d <= zone
                 out_range[w, f, b] = d + range_std * noise[w, f, b]
-                a = math.atan2(dy, dx) - heading[w, f] + bearing_std * noise[w, f, n_agents + b]
+                a = _atan2(dy, dx) - heading[w, f] + bearing_std * noise[w, f, n_agents + b]
                 out_bearing[w, f, b] = _wrap(a)
             dx, dy = x - nav[w, 0], y - nav[w, 1]
-            a = math.atan2(dy, dx) + bearing_std * noise[w, f, 2 * n_agents]
+            a = _atan2(dy, dx) + bearing_std * noise[w, f, 2 * n_agents]
             out_broadcast[w, f] = _wrap(a)
             # the navigator's distance: hypot(-dx, -dy) is hypot(dx, dy), bit for bit
             out_valid[w, f] = out_in_range[w, f, 0]
@@ -363,7 +364,7 @@ def _navigator_kernel(
     out = np.empty_like(state)
     for w in numba.prange(state.shape[0]):
         x, y, v, alpha = state[w, 0], state[w, 1], state[w, 2], state[w, 3]
-        err = _wrap(math.atan2(goal[w, 1] - y, goal[w, 0] - x) - alpha)
+        err = _wrap(_atan2(goal[w, 1] - y, goal[w, 0] - x) - alpha)
         v = min(v + dv, v_max)
         omega = min(max(gain * err, -omega_max), omega_max)
         chord, half_turn = _chord(v, omega, dt)

@@ -14,6 +14,7 @@ import math
 import numba
 import numpy as np
 
+from sim_world.atan2 import atan2
 from sim_world.beams import BeamGeometry
 from sim_world.jit_cache import drop_stale_caches
 
@@ -45,6 +46,7 @@ def _ray_disc(ox: float, oy: float, ux: float, uy: float, cx: float, cy: float, 
 
 
 _ray_disc_jit = numba.njit(cache=True, inline="always")(_ray_disc)
+_atan2 = numba.njit(cache=True, inline="always")(atan2)
 
 
 @numba.njit(cache=True, inline="always")
@@ -81,7 +83,7 @@ def _cast_robot(
             first, last = 0, n_beams - 1
             continue
         half = math.asin(r / dist)  # angular half-width of the disc
-        lo = (math.atan2(dy, dx) - h - half - angle_min) % two_pi
+        lo = (_atan2(dy, dx) - h - half - angle_min) % two_pi
         hi = lo + 2.0 * half
         for shift in (0.0, two_pi):
             b0 = max(0, int(math.ceil((lo - shift) / inc)))

@@ -12,7 +12,7 @@ from typing import Callable, Iterable, Sequence
 
 import numpy as np
 
-from sim_world.dynamics import ALPHA, OMEGA, V, X, Y, libm_atan2, unicycle_step, wrap_angle
+from sim_world.dynamics import ALPHA, OMEGA, V, X, Y, atan2_array, unicycle_step, wrap_angle
 from sim_world.params import WorldParams
 from sim_world.scenario import next_goal
 
@@ -24,7 +24,7 @@ Advance = Callable[[np.ndarray, np.ndarray, WorldParams], np.ndarray]
 def navigator_step(state: np.ndarray, goal_m: np.ndarray, params: WorldParams) -> np.ndarray:
     """Next navigator state. ``state`` (W, 5), ``goal_m`` (W, 2); returns (W, 5)."""
     to_goal = goal_m - state[:, [X, Y]]
-    err = wrap_angle(libm_atan2(to_goal[:, 1], to_goal[:, 0]) - state[:, ALPHA])
+    err = wrap_angle(atan2_array(to_goal[:, 1], to_goal[:, 0]) - state[:, ALPHA])
     cmd = state.copy()
     cmd[:, V] = np.minimum(state[:, V] + params.nav_a_max_mps2 * params.dt_s, params.nav_v_max_mps)
     cmd[:, OMEGA] = np.clip(
