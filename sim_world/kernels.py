@@ -119,63 +119,64 @@ def follower_step(
     return out
 
 
-@numba.njit(cache=True)
-def _push_kernel(pos, discs, radius, body_r, pairs, state, flags):  # pragma: no cover - jit
-    """Move each ``pos[w, i]`` (W, F, 2) out of the discs ``k`` it overlaps (by more than
-    ``CONTACT_TOLERANCE_M``, as ``contact.resolve_contacts``) by ``scale * normal *
+@numba.njit(cache=True, inline="always")
+def _push_world(pos, discs, radius, body_r, pairs, state, flags, w):  # pragma: no cover - jit
+    """Move each ``pos[w, i]`` (W, F, 2) of world ``w`` out of the discs ``k`` it overlaps (by
+    more than ``CONTACT_TOLERANCE_M``, as ``contact.resolve_contacts``) by ``scale * normal *
     (reach - dist)`` summed over them, the normal being the offset over its length, or backward
     where the centres coincide. Obstacles (``discs`` (W, O, 2), ``radius`` (W, O)): reach =
-    radius + body_r, absent where the radius is 0. Pairs (``pairs``, ``discs`` = ``pos``): the
-    other followers, reach = 2 body_r, half the depth each. ``math.hypot`` is libm's, as
-    ``np.hypot``; it is skipped where one offset alone reaches, as hypot >= each offset."""
-    n_worlds, n_robots = flags.shape
+    radius + body_r, absent where the radius is 0. Pairs (``pairs``, ``discs`` = ``pos``
+    before): the other followers, reach = 2 body_r, half the depth each. ``math.hypot`` is
+    libm's, as ``np.hypot``; it is skipped where one offset alone reaches, as hypot >= each
+    offset."""
+    n_robots = flags.shape[1]
     n_discs = discs.shape[1]
     scale = 0.5 if pairs else 1.0
-    for w in range(n_worlds):
-        for i in range(n_robots):
-            push_x = push_y = 0.0
-            any_hit = False
-            for k in range(n_discs):
-                if pairs:
-                    if k == i:
-                        continue
-                    reach = 2.0 * body_r
-                else:
-                    if not radius[w, k] > 0.0:
-                        continue
-                    reach = radius[w, k] + body_r
-                dx, dy = pos[w, i, 0] - discs[w, k, 0], pos[w, i, 1] - discs[w, k, 1]
-                if abs(dx) >= reach or abs(dy) >= reach:
+    for i in range(n_robots):
+        push_x = push_y = 0.0
+        any_hit = False
+        for k in range(n_discs):
+            if pairs:
+                if k == i:
                     continue
-                d = math.hypot(dx, dy)
-                if not d < reach - CONTACT_TOLERANCE_M:
+                reach = 2.0 * body_r
+            else:
+                if not radius[w, k] > 0.0:
                     continue
-                any_hit = True
-                if d > 1e-12:
-                    nx, ny = dx / d, dy / d
-                else:  # backward
-                    nx, ny = -math.cos(state[w, i, 3]), -math.sin(state[w, i, 3])
-                depth = reach - d
-                push_x += scale * nx * depth
-                push_y += scale * ny * depth
-            pos[w, i, 0] += push_x
-            pos[w, i, 1] += push_y
-            flags[w, i] = any_hit
+                reach = radius[w, k] + body_r
+            dx, dy = pos[w, i, 0] - discs[w, k, 0], pos[w, i, 1] - discs[w, k, 1]
+            if abs(dx) >= reach or abs(dy) >= reach:
+                continue
+            d = math.hypot(dx, dy)
+            if not d < reach - CONTACT_TOLERANCE_M:
+                continue
+            any_hit = True
+            if d > 1e-12:
+                nx, ny = dx / d, dy / d
+            else:  # backward
+                nx, ny = -math.cos(state[w, i, 3]), -math.sin(state[w, i, 3])
+            depth = reach - d
+            push_x += scale * nx * depth
+            push_y += scale * ny * depth
+        pos[w, i, 0] += push_x
+        pos[w, i, 1] += push_y
+        flags[w, i] = any_hit
 
 
-@numba.njit(cache=True)
+@numba.njit(parallel=True, cache=True)
 def _contacts_kernel(state, centres, radius, body_r, obstacle, pair):  # pragma: no cover - jit
-    """The obstacle pushes, then the pair pushes from the positions after them, written back
-    to ``state`` with the speed of every follower in contact zeroed."""
+    """Per world: the obstacle pushes, then the pair pushes from the positions after them,
+    written back to ``state`` with the speed of every follower in contact zeroed."""
     n_worlds, n_robots = obstacle.shape
     pos = np.empty((n_worlds, n_robots, 2))
-    for w in range(n_worlds):
+    pushed = np.empty((n_worlds, n_robots, 2))
+    for w in numba.prange(n_worlds):
         for i in range(n_robots):
             pos[w, i, 0], pos[w, i, 1] = state[w, i, X], state[w, i, Y]
-    _push_kernel(pos, centres, radius, body_r, False, state, obstacle)
-    pushed = pos.copy()
-    _push_kernel(pos, pushed, radius, body_r, True, state, pair)
-    for w in range(n_worlds):
+        _push_world(pos, centres, radius, body_r, False, state, obstacle, w)
+        for i in range(n_robots):
+            pushed[w, i, 0], pushed[w, i, 1] = pos[w, i, 0], pos[w, i, 1]
+        _push_world(pos, pushed, radius, body_r, True, state, pair, w)
         for i in range(n_robots):
             state[w, i, X], state[w, i, Y] = pos[w, i, 0], pos[w, i, 1]
             if obstacle[w, i] or pair[w, i]:
@@ -295,11 +296,11 @@ def _respawn_kernel(
     obstacle fits ``max_tries`` draws."""
     n_worlds, n_obs = radii.shape
     for w in range(n_worlds):
-        ux, uy = math.cos(nav[w, 3]), math.sin(nav[w, 3])
         for o in range(n_obs):
             off = max(abs(centres[w, o, 0] - nav[w, 0]), abs(centres[w, o, 1] - nav[w, 1]))
             if not (radii[w, o] > 0.0 and off > half_width):
                 continue
+            ux, uy = math.cos(nav[w, 3]), math.sin(nav[w, 3])  # only here: respawns are rare
             found = False
             for _ in range(max_tries):
                 r = bitgen.uniform(bitgens[w], r_min, r_max)
