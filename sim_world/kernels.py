@@ -219,10 +219,12 @@ def _agents_kernel(
     out_in_range,
     out_broadcast,
     out_valid,
+    pair_m,
 ):  # pragma: no cover - jit
     """``sensing.measure_agents`` element by element, in numpy's operation order: the offset
     b - a to every agent b from follower a (the navigator is agent 0), and the broadcast
-    from the navigator to the follower."""
+    from the navigator to the follower. ``pair_m`` (W, F, F): scratch for the followers' pair
+    distances, each taken once (a - b is exactly -(b - a), and hypot ignores signs)."""
     n_worlds, n_followers = heading.shape
     n_agents = n_followers + 1
     for w in numba.prange(n_worlds):
@@ -237,7 +239,12 @@ def _agents_kernel(
                     dx, dy = nav[w, 0] - x, nav[w, 1] - y
                 else:
                     dx, dy = followers[w, b - 1, 0] - x, followers[w, b - 1, 1] - y
-                d = math.hypot(dx, dy)
+                if 0 < b < f + 1:  # follower b - 1 took this pair's hypot(-dx, -dy): the same
+                    d = pair_m[w, b - 1, f]
+                else:
+                    d = math.hypot(dx, dy)
+                    if b > f + 1:
+                        pair_m[w, f, b - 1] = d
                 out_in_range[w, f, b] = d <= zone
                 out_range[w, f, b] = d + range_std * noise[w, f, b]
                 a = _atan2(dy, dx) - heading[w, f] + bearing_std * noise[w, f, n_agents + b]
@@ -282,6 +289,7 @@ def measure_agents(
         float(bearing_noise_std_rad),
         np.asarray(normal, dtype=np.float64),
         *out.values(),
+        np.empty((W, F, F)),
     )
     return out
 
