@@ -2,12 +2,14 @@
 
 libm's ``atan2`` costs 25-40 ns a call on this project's 2-core machine, 60 % of the agents'
 sensing kernel, and ``np.arctan2`` is SIMD on some CPUs (SVML on AVX-512), where its last bit
-differs from libm's. This one is +, -, *, / and comparisons only, so numba (no fast-math: no
-fused multiply-adds) and CPython compute it bit for bit alike: ``kernels`` jits this very
-function, and the numpy specifications apply it element-wise (``dynamics.atan2_array``).
+differs from libm's. This one is +, -, *, /, comparisons and exact sign operations only, so
+numba (no fast-math: no fused multiply-adds) and CPython compute it bit for bit alike:
+``kernels`` jits this very function, and the numpy specifications apply it element-wise
+(``dynamics.atan2_array``).
 
-Within 2.2 ulp of the true value (libm: 0.5 ulp), i.e. 1e-16 rad at worst: measured against
-50-digit mpmath by ``bench/fit_atan2.py``, which also derived the coefficients. Zeros, signed
+Within 2.0 ulp of the true value over 200,000 random arguments (libm: 0.52 ulp), 1e-16 rad at
+worst: measured against 50-digit mpmath by ``bench/fit_atan2.py``, which also derived the
+coefficients. Zeros, signed
 zeros, infinities and NaN follow IEEE 754 ``atan2`` (tested against ``math.atan2``).
 
 Method: with n = min(|x|, |y|) and d = max(|x|, |y|), atan(n / d) in [0, pi/4] is a polynomial
