@@ -42,6 +42,8 @@ def read_trial(bag: Path) -> dict:
     if not Path(bag).exists():
         raise FileNotFoundError(f"no bag at {bag}")
     if not (Path(bag) / "metadata.yaml").exists():
+        if not any(Path(bag).glob("*.mcap")):
+            raise ValueError(f"{bag} is not a rosbag2 directory (no metadata.yaml, no .mcap file)")
         raise ValueError(
             f"{bag} has no metadata.yaml (its recorder did not close it): "
             f"formation-control bag-repair {bag} recovers it"

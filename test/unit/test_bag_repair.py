@@ -64,3 +64,14 @@ def test_a_closed_bag_needs_no_repair(tmp_path):
     assert closed and len(list(messages)) == 10
     with pytest.raises(ValueError, match="closed already"):
         repair(live)
+
+
+def test_bag_report_tells_an_unclosed_bag_from_a_directory_that_is_no_bag(tmp_path):
+    from formation_control.bag_report import read_trial
+
+    with pytest.raises(ValueError, match="bag-repair"):
+        read_trial(killed_bag(tmp_path, flushed=4, pending=2))
+    (tmp_path / "notes").mkdir()
+    with pytest.raises(ValueError, match="is not a rosbag2 directory") as err:
+        read_trial(tmp_path / "notes")
+    assert "bag-repair" not in str(err.value)
