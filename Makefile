@@ -15,10 +15,10 @@ DEMO_OUT ?= runs/demo
 
 venv: $(STAMP)
 
-$(STAMP): setup.py
+$(STAMP): setup.py constraints.txt
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/pip install --upgrade pip
-	$(BIN)/pip install -e '.[ros,train,test,sweep]'
+	$(BIN)/pip install -c constraints.txt -e '.[ros,train,test,sweep]'
 	touch $(STAMP)
 
 demo: venv $(IFACE_STAMP)
