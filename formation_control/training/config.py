@@ -78,12 +78,20 @@ class EnvParams:
             )
 
 
+ALGORITHMS = ("ddpg", "td3")
+
+
 @dataclass(frozen=True)
 class DDPGConfig:
     seed: int = spec(
         0, "Seed of the worlds, the networks, the noise and the sampling", 0, 2**31 - 1
     )
     env: EnvParams = field(default_factory=EnvParams)
+    algorithm: str = spec(
+        "ddpg",
+        "ddpg (the paper) or td3 (Fujimoto et al. 2018: twin critics, the smaller target, "
+        "a smoothed target action and a delayed actor)",
+    )
     total_env_steps: int = spec(
         40_000, "Vector steps (each = n_worlds x n_followers transitions)", 1, 10**9
     )
@@ -125,6 +133,13 @@ class DDPGConfig:
         0.1, "Std of the Gaussian noise on the normalised action (paper recipe: 0.2)", 0.0, 10.0
     )
     grad_clip: float = spec(10.0, "Max gradient norm of either network", 0.0, 1e6)
+    policy_delay: int = spec(2, "td3: critic updates per actor (and target) update", 1, 1000)
+    target_noise_std: float = spec(
+        0.2, "td3: std of the noise on the target action (normalised)", 0.0, 10.0
+    )
+    target_noise_clip: float = spec(
+        0.5, "td3: the target action's noise clipped to +/- this (normalised)", 0.0, 10.0
+    )
     threads: int = spec(1, "torch and numba threads", 1, 256)
     val_every_episodes: int = spec(
         10, "Validate the actor (no noise) every this many episodes", 1, 10**6
@@ -142,6 +157,10 @@ class DDPGConfig:
     checkpoint_every_episodes: int = spec(20, "Checkpoint every this many episodes", 1, 10**6)
 
     def __post_init__(self) -> None:
+        if self.algorithm not in ALGORITHMS:
+            raise ValueError(
+                f"algorithm must be one of {', '.join(ALGORITHMS)}, got '{self.algorithm}'"
+            )
         if (self.residual_scale > 0.0) != self.env.base:
             raise ValueError(
                 "a residual actor (residual_scale > 0) and the base block in the observation "

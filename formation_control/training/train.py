@@ -1,10 +1,13 @@
-"""The DDPG loop, top to bottom (in the manner of CleanRL's ddpg_continuous_action.py).
+"""The DDPG (or TD3) loop, top to bottom (in the manner of CleanRL's ddpg_continuous_action.py
+and td3_continuous_action.py).
 
 Every follower of every world is one sample of the shared actor and critic. Per vector step:
 act (random before ``learning_starts``, then actor + Gaussian noise), step the worlds, store
 one transition per follower (the true next observation at a truncation, so the critic
 bootstraps through it), then ``updates_per_step`` critic + actor updates and a Polyak update
-of both targets. Every ``val_every_episodes`` the actor runs without noise on fixed validation
+of both targets (``algorithm = td3``: twin critics and the smaller of their targets, a clipped
+noise on the target action, and the actor and the targets updated every ``policy_delay``
+critic updates). Every ``val_every_episodes`` the actor runs without noise on fixed validation
 worlds (never the evaluation's); the actor with the best validation score (``validation_row``)
 is the one exported (as Stable-Baselines3's EvalCallback keeps its best model): DDPG's last
 actor is often not its best. Writes log.csv (one row per episode), checkpoint.pt (with
@@ -99,6 +102,53 @@ def ddpg_update(
         polyak(actor_t, actor, cfg.tau)
     polyak(critic_t, critic, cfg.tau)
     return critic_loss.item(), actor_loss.item(), q.mean().item()
+
+
+def td3_update(
+    cfg: DDPGConfig,
+    batch: tuple[np.ndarray, ...],
+    actor: Actor,
+    critics: tuple[Critic, Critic],
+    actor_t: Actor,
+    critics_t: tuple[Critic, Critic],
+    opt_a: torch.optim.Optimizer,
+    opt_c: torch.optim.Optimizer,
+    update_actor: bool,
+) -> tuple[float, float, float]:
+    """TD3's step on a minibatch: both critics toward r + gamma min(Q1', Q2') at the target
+    actor's action plus clipped noise, then (if ``update_actor``, every ``policy_delay``-th
+    call) the actor on Q1 and a Polyak update of every target. Returns (critic loss, actor
+    loss, mean Q1); the actor loss as ``ddpg_update``'s."""
+    obs, act, rew, next_obs, term = (torch.from_numpy(x) for x in batch)
+    with torch.no_grad():
+        noise = (torch.randn_like(act) * cfg.target_noise_std).clamp(
+            -cfg.target_noise_clip, cfg.target_noise_clip
+        )
+        next_act = (actor_t(next_obs) + noise).clamp(-1.0, 1.0)
+        q_next = torch.min(critics_t[0](next_obs, next_act), critics_t[1](next_obs, next_act))
+        target = rew + cfg.gamma * (1.0 - term) * q_next
+    q1 = critics[0](obs, act)
+    critic_loss = nn.functional.mse_loss(q1, target) + nn.functional.mse_loss(
+        critics[1](obs, act), target
+    )
+    opt_c.zero_grad()
+    critic_loss.backward()
+    for critic in critics:
+        nn.utils.clip_grad_norm_(critic.parameters(), cfg.grad_clip)
+    opt_c.step()
+    action, residual = actor.act_and_residual(obs)
+    actor_loss = (
+        -critics[0](obs, action).mean() + cfg.residual_penalty * residual.pow(2).sum(-1).mean()
+    )
+    if update_actor:
+        opt_a.zero_grad()
+        actor_loss.backward()
+        nn.utils.clip_grad_norm_(actor.parameters(), cfg.grad_clip)
+        opt_a.step()
+        polyak(actor_t, actor, cfg.tau)
+        for target_net, critic in zip(critics_t, critics):
+            polyak(target_net, critic, cfg.tau)
+    return critic_loss.item(), actor_loss.item(), q1.mean().item()
 
 
 def episode_stats(env: FormationVecEnv) -> dict:
@@ -205,19 +255,22 @@ def train(
         Actor(width, cfg.hidden, cfg.head, cfg.residual_scale),
         Critic(width, cfg.hidden),
     )
-    actor_t, critic_t = copy.deepcopy(actor), copy.deepcopy(critic)
+    critics = (critic, Critic(width, cfg.hidden)) if cfg.algorithm == "td3" else (critic,)
+    actor_t, critics_t = copy.deepcopy(actor), tuple(copy.deepcopy(c) for c in critics)
     opt_a = torch.optim.Adam(actor.parameters(), lr=cfg.actor_lr)
-    opt_c = torch.optim.Adam(critic.parameters(), lr=cfg.critic_lr)
+    opt_c = torch.optim.Adam([p for c in critics for p in c.parameters()], lr=cfg.critic_lr)
     buffer = ReplayBuffer(cfg.buffer_size, width, 2)
     limits = np.array([world.a_max_mps2, world.beta_max_radps2])
     modules = {
         "actor": actor,
         "critic": critic,
         "actor_target": actor_t,
-        "critic_target": critic_t,
+        "critic_target": critics_t[0],
         "actor_opt": opt_a,
         "critic_opt": opt_c,
     }
+    if cfg.algorithm == "td3":
+        modules |= {"critic2": critics[1], "critic2_target": critics_t[1]}
 
     def state(env_steps: int, finished: bool) -> dict:
         """What ``resume`` needs, after ``env_steps`` vector steps (at an episode boundary)."""
@@ -303,19 +356,32 @@ def train(
             ep["n"] += 1
             if step >= cfg.learning_starts:
                 for _ in range(cfg.updates_per_step):
-                    ep["losses"].append(
-                        ddpg_update(
+                    batch = buffer.sample(rng, cfg.batch_size)
+                    if cfg.algorithm == "td3":
+                        losses = td3_update(
                             cfg,
-                            buffer.sample(rng, cfg.batch_size),
+                            batch,
+                            actor,
+                            critics,
+                            actor_t,
+                            critics_t,
+                            opt_a,
+                            opt_c,
+                            step >= cfg.actor_starts and (updates + 1) % cfg.policy_delay == 0,
+                        )
+                    else:
+                        losses = ddpg_update(
+                            cfg,
+                            batch,
                             actor,
                             critic,
                             actor_t,
-                            critic_t,
+                            critics_t[0],
                             opt_a,
                             opt_c,
                             step >= cfg.actor_starts,
                         )
-                    )
+                    ep["losses"].append(losses)
                     updates += 1
             if truncated.all():
                 episode += 1

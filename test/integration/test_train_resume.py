@@ -30,13 +30,14 @@ def log_rows(run: Path) -> list[dict]:
         return [{k: v for k, v in row.items() if k != "wall_s"} for row in csv.DictReader(f)]
 
 
-def kill_after_a_checkpoint(run: Path, episodes: int) -> None:
-    """Start the run, SIGKILL it once a checkpoint of at least ``episodes`` episodes is on disk."""
-    proc = subprocess.Popen([*CLI, *RUN, "--out", str(run)], stderr=subprocess.DEVNULL)
+def kill_after_a_checkpoint(out: Path, episodes: int, run: list[str]) -> None:
+    """Start ``run``, SIGKILL it once a checkpoint of at least ``episodes`` episodes is on
+    disk."""
+    proc = subprocess.Popen([*CLI, *run, "--out", str(out)], stderr=subprocess.DEVNULL)
     try:
         t_end = time.monotonic() + 300
         while time.monotonic() < t_end and proc.poll() is None:
-            path = run / "checkpoint.pt"
+            path = out / "checkpoint.pt"
             if path.is_file() and torch.load(path, weights_only=True)["episode"] >= episodes:
                 break
             time.sleep(0.05)  # polling a file the run writes, not waiting on a guess
@@ -55,21 +56,23 @@ def fails(*args: str) -> str:
     return lines[0]
 
 
-def test_a_killed_run_resumes_where_it_stopped(tmp_path):
+@pytest.mark.parametrize("algorithm", ["ddpg", "td3"])
+def test_a_killed_run_resumes_where_it_stopped(tmp_path, algorithm):
+    run = [*RUN, "--algorithm", algorithm]  # TD3 keeps two more networks to resume
     straight, killed = tmp_path / "straight", tmp_path / "killed"
-    subprocess.run([*CLI, *RUN, "--out", str(straight)], check=True, capture_output=True)
-    kill_after_a_checkpoint(killed, episodes=3)
+    subprocess.run([*CLI, *run, "--out", str(straight)], check=True, capture_output=True)
+    kill_after_a_checkpoint(killed, episodes=3, run=run)
     at = torch.load(killed / "checkpoint.pt", weights_only=True)
     assert not at["finished"] and (killed / "replay.npz").is_file()
     assert 3 <= at["episode"] < 7
     # what cannot be resumed, or would replace the run, is refused first
-    other = [a if a != "1500" else "2000" for a in RUN]
+    other = [a if a != "1500" else "2000" for a in run]
     assert "another ddpg (buffer_size: 1500 there, 2000 here)" in fails(
         *other, "--out", str(killed), "--resume"
     )
-    assert "pick one" in fails(*RUN, "--out", str(killed), "--resume", "--overwrite")
-    assert "--resume to continue it" in fails(*RUN, "--out", str(killed))
-    subprocess.run([*CLI, *RUN, "--out", str(killed), "--resume"], check=True, capture_output=True)
+    assert "pick one" in fails(*run, "--out", str(killed), "--resume", "--overwrite")
+    assert "--resume to continue it" in fails(*run, "--out", str(killed))
+    subprocess.run([*CLI, *run, "--out", str(killed), "--resume"], check=True, capture_output=True)
     ours, ref = log_rows(killed), log_rows(straight)
     assert [r["episode"] for r in ours] == [str(k) for k in range(1, 8)]  # none twice
     for a, b in zip(ours, ref):
@@ -87,5 +90,5 @@ def test_a_killed_run_resumes_where_it_stopped(tmp_path):
         assert torch.allclose(end_a["actor"][key], end_b["actor"][key], atol=1e-6), key
     assert end_a["best"]["episode"] == end_b["best"]["episode"]
     assert not (killed / "replay.npz").exists()  # a finished run keeps no replay
-    assert "finished run: nothing to resume" in fails(*RUN, "--out", str(killed), "--resume")
-    assert "no checkpoint.pt" in fails(*RUN, "--out", str(tmp_path / "none"), "--resume")
+    assert "finished run: nothing to resume" in fails(*run, "--out", str(killed), "--resume")
+    assert "no checkpoint.pt" in fails(*run, "--out", str(tmp_path / "none"), "--resume")

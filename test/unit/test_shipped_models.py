@@ -108,7 +108,18 @@ def test_the_recorded_command_gives_the_recorded_config(cost):
     config = json.loads((shipped_model_dir(f"ddpg-{cost}") / "policy.json").read_text())
     argv = shlex.split(config["command"])[1:]  # without "formation-control"
     cfg = train_config(build_parser().parse_args(argv))
-    assert json.loads(json.dumps(cfg.to_dict())) == config["training"]["ddpg"]
+    recorded = config["training"]["ddpg"]
+    assert json.loads(json.dumps(cfg.to_dict())) == {**ADDED_SINCE, **recorded}
+
+
+# Settings added after the shipped policies were trained, at the defaults that reproduce the
+# loop they ran (DDPG; the other three are TD3's alone)
+ADDED_SINCE = {
+    "algorithm": "ddpg",
+    "policy_delay": 2,
+    "target_noise_std": 0.2,
+    "target_noise_clip": 0.5,
+}
 
 
 def recipe_of(model) -> dict:

@@ -179,6 +179,26 @@ def test_same_seed_same_first_updates(tmp_path):
     ).read_text().splitlines()[1].split(",")[7:]
 
 
+def test_td3_trains_twin_critics_delays_the_actor_and_repeats_itself(tmp_path):
+    cfg = replace(TINY, total_env_steps=60, algorithm="td3", policy_delay=2)
+    train(cfg, tmp_path / "a", progress=False)
+    train(cfg, tmp_path / "b", progress=False)
+    a, b = (torch.load(tmp_path / d / "checkpoint.pt") for d in "ab")
+    assert a["updates"] == 40
+    adam_steps = {
+        name: {int(v["step"]) for v in a[name]["state"].values()}
+        for name in ("critic_opt", "actor_opt")
+    }
+    assert adam_steps == {"critic_opt": {40}, "actor_opt": {20}}  # one actor step per two
+    assert len(a["critic_opt"]["state"]) == 2 * len(a["critic"])  # both critics, one optimiser
+    assert not torch.equal(a["critic"]["net.0.weight"], a["critic2"]["net.0.weight"])
+    for net in ("actor", "critic", "critic2", "critic2_target"):
+        for key in a[net]:
+            assert torch.equal(a[net][key], b[net][key]), (net, key)
+    with pytest.raises(ValueError, match="algorithm must be one of ddpg, td3"):
+        replace(TINY, algorithm="sac")
+
+
 def test_env_truncates_and_bootstraps_from_the_final_observation():
     env = FormationVecEnv(WorldParams(), EnvParams(n_worlds=2, episode_steps=5), seed=0)
     obs = env.reset()
