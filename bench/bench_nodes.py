@@ -28,8 +28,8 @@ import numpy as np
 
 from formation_control.demo import run_trial
 from formation_control.formation import FormationSetup
-from formation_control.methods import controller_factory
-from sim_world.params import WorldParams
+from formation_control.methods import METHODS, controller_factory
+from sim_world.params import WorldParams, param_specs
 from sim_world.world import World
 
 
@@ -219,6 +219,14 @@ def main() -> None:
     )
     parser.add_argument("--json", help="write the figures to this file")
     args = parser.parse_args()
+    spec = param_specs(WorldParams)["n_followers"][1]  # as demo --followers
+    low, high = spec.min, spec.max
+    if any(not low <= n <= high for n in args.realtime):
+        parser.error(f"--realtime: follower counts in [{low}, {high}], got {args.realtime}")
+    if min(args.steps, args.realtime_steps) < 1:
+        parser.error("--steps and --realtime-steps need at least 1 step")
+    if args.controller not in METHODS:
+        parser.error(f"--controller: one of {', '.join(METHODS)}, got '{args.controller}'")
     os.environ.setdefault("ROS_DOMAIN_ID", str(150 + os.getpid() % 50))
     os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
     print(f"{datetime.now():%Y-%m-%d %H:%M}, {os.cpu_count()} cores, controller {args.controller}")

@@ -84,6 +84,11 @@ def main() -> None:
     )
     parser.add_argument("--no-vmas", action="store_true", help="skip VMAS even if installed")
     args = parser.parse_args()
+    if min(args.worlds) < 1 or args.seconds <= 0:
+        parser.error(
+            f"--worlds need at least 1 world each and --seconds more than 0, got "
+            f"{args.worlds} and {args.seconds}"
+        )
     if args.json and not Path(args.json).resolve().parent.is_dir():
         parser.error(f"--json {args.json}: no directory {Path(args.json).resolve().parent}")
     with_vmas = vmas_installed() and not args.no_vmas

@@ -13,7 +13,13 @@ from formation_control.avoidance.costs import COSTS
 from formation_control.methods import METHODS, controller_factory, is_method
 from formation_control.nodes.params import SimNodeParams
 from formation_control.robustness import ROBUSTNESS_PROTOCOL
-from formation_control.training.config import RECIPES, DDPGConfig, EnvParams, recipe
+from formation_control.training.config import (
+    ALGORITHMS,
+    RECIPES,
+    DDPGConfig,
+    EnvParams,
+    recipe,
+)
 from sim_world.metrics import METRIC_KEYS
 from sim_world.params import ParamSpec, WorldParams, field_names, load_yaml, param_specs
 
@@ -410,6 +416,17 @@ def seed(text: str) -> int:
     return value
 
 
+def positive(text: str) -> int:
+    """An argparse type: an integer >= 1 (episodes, steps, CPUs)."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"an integer is needed, got '{text}'") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"at least 1 is needed, got {value}")
+    return value
+
+
 def seed_list(text: str) -> list[int]:
     """An argparse type: comma-separated world seeds."""
     return [seed(s.strip()) for s in text.split(",") if s.strip()]
@@ -428,14 +445,14 @@ def build_parser() -> argparse.ArgumentParser:
         help=f"{', '.join(METHODS)}, or a model directory (default: tracking)",
     )
     sim.add_argument(
-        "--steps", type=int, default=500, help="steps per episode, dt = 0.1 s (default: 500)"
+        "--steps", type=positive, default=500, help="steps per episode, dt = 0.1 s (default: 500)"
     )
     sim.add_argument(
         "--seed", type=seed, default=0, help="world seed of the first episode (default: 0)"
     )
     sim.add_argument(
         "--episodes",
-        type=int,
+        type=positive,
         default=1,
         help="episodes, seeds seed..seed+N-1; plots show the first (default: 1)",
     )
@@ -471,10 +488,10 @@ def build_parser() -> argparse.ArgumentParser:
         "--cells",
         help="robustness protocol: only these cells, comma-separated (default: all seven)",
     )
-    ev.add_argument("--episodes", type=int, help="episodes per method (custom default 10)")
-    ev.add_argument("--steps", type=int, help="steps per episode (custom default 500)")
+    ev.add_argument("--episodes", type=positive, help="episodes per method (custom default 10)")
+    ev.add_argument("--steps", type=positive, help="steps per episode (custom default 500)")
     ev.add_argument(
-        "--seed0", type=int, help="first world seed; episodes use seed0..seed0+N-1 (default 0)"
+        "--seed0", type=seed, help="first world seed; episodes use seed0..seed0+N-1 (default 0)"
     )
     ev.add_argument(
         "--params",
@@ -591,7 +608,7 @@ def build_parser() -> argparse.ArgumentParser:
         DDPGConfig,
         skip={"env"},
         aliases={"total_env_steps": ["--steps"]},
-        choices={"head": ("tanh", "softmax")},
+        choices={"head": ("tanh", "softmax"), "algorithm": ALGORITHMS},
     )
     add_spec_options(
         tr,
@@ -622,11 +639,15 @@ def build_parser() -> argparse.ArgumentParser:
     sw.add_argument(
         "--address", help="a Ray cluster's address (default: start Ray on this machine)"
     )
-    sw.add_argument("--cpus", type=int, help="CPUs for a local Ray (default: all); one per run")
-    sw.add_argument("--eval-episodes", type=int, default=10, help="held-out worlds per run")
-    sw.add_argument("--eval-steps", type=int, default=500, help="steps per evaluation episode")
     sw.add_argument(
-        "--eval-seed0", type=int, default=1000, help="first held-out world seed (default 1000)"
+        "--cpus", type=positive, help="CPUs for a local Ray (default: all); one per run"
+    )
+    sw.add_argument("--eval-episodes", type=positive, default=10, help="held-out worlds per run")
+    sw.add_argument(
+        "--eval-steps", type=positive, default=500, help="steps per evaluation episode"
+    )
+    sw.add_argument(
+        "--eval-seed0", type=seed, default=1000, help="first held-out world seed (default 1000)"
     )
     sw.set_defaults(func=cmd_sweep)
     br = sub.add_parser(

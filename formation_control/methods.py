@@ -84,6 +84,10 @@ def controller_factory(
         return lambda setup: PolicyController(
             Observer(params, setup, backend=backend, base=policy.base is not None), policy
         )
+    if "/" in name or Path(name).exists():
+        raise ValueError(
+            f"no model directory at '{name}' (one holds {CONFIG_FILE} and actor.onnx)"
+        )
     raise ValueError(
         f"unknown method '{name}' (choose from {', '.join(METHODS)}, or a model directory)"
     )

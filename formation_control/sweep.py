@@ -162,7 +162,11 @@ def run_sweep(
         print(f"{skipped} of {len(runs)} runs finished before: skipped")
     resumed = {r.name for r in todo if resumable(out / r.name)}
     if resumed:
-        print(f"{len(resumed)} interrupted runs continue from their checkpoints")
+        print(
+            f"{len(resumed)} interrupted runs continue from their checkpoints"
+            if len(resumed) > 1
+            else "1 interrupted run continues from its checkpoint"
+        )
     ray.init(
         address=address,
         num_cpus=None if address else cpus,

@@ -18,7 +18,8 @@ _ATAN2 = np.frompyfunc(atan2, 2, 1)
 def atan2_array(y: np.ndarray, x: np.ndarray) -> np.ndarray:
     """Element-wise ``sim_world.atan2.atan2``, the world's bearing function: the numpy
     specifications' copy of what the jitted kernels compute, bit for bit."""
-    return np.asarray(_ATAN2(y, x), dtype=np.float64)
+    with np.errstate(invalid="ignore"):  # frompyfunc flags NaN arguments; the result is right
+        return np.asarray(_ATAN2(y, x), dtype=np.float64)
 
 
 def wrap_angle(angle_rad: np.ndarray) -> np.ndarray:

@@ -47,6 +47,7 @@ def test_options_override_the_recipe_and_nothing_else():
         ("--gamma 1.5", "gamma=1.5 is outside [0.0, 1.0]"),
         ("--batch-size two", "batch_size must be int"),
         ("--head relu", "invalid choice"),
+        ("--algorithm sac", "invalid choice"),
     ],
 )
 def test_bad_options_are_one_line_errors(line, message, capsys):
@@ -90,3 +91,30 @@ def _with_func(parser, command, func):
 def test_too_short_a_run_is_refused_not_silently_changed():
     with pytest.raises(ValueError, match="learning_starts"):
         train_config(parse("train --cost stream --out /tmp/x --steps 500"))
+
+
+@pytest.mark.parametrize(
+    "command, message",
+    [
+        ("simulate --steps 0", "argument --steps: at least 1 is needed, got 0"),
+        ("evaluate --episodes 0", "argument --episodes: at least 1 is needed, got 0"),
+        ("evaluate --steps -1", "argument --steps: at least 1 is needed, got -1"),
+        ("evaluate --seed0 -1", "argument --seed0: a seed is in"),
+        ("sweep --costs stream --cpus 0", "argument --cpus: at least 1 is needed"),
+        ("sweep --costs stream --eval-episodes 0", "argument --eval-episodes: at least 1"),
+        ("sweep --costs stream --eval-steps x", "argument --eval-steps: an integer is needed"),
+    ],
+)
+def test_counts_below_one_are_refused_before_anything_runs(command, message, capsys):
+    with pytest.raises(SystemExit):
+        parse(command)
+    err = capsys.readouterr().err
+    assert message in err and err.count("\n") == 1, err
+
+
+def test_a_missing_model_directory_is_named_as_such():
+    from formation_control.methods import controller_factory
+    from sim_world.params import WorldParams
+
+    with pytest.raises(ValueError, match="no model directory at 'models/no_such_dir'"):
+        controller_factory("models/no_such_dir", WorldParams())
