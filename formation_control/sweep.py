@@ -122,7 +122,8 @@ def train_run(args: list[str], out_dir: str, command: str) -> dict:
         "wall_s": round(time.perf_counter() - t0, 1),
         "returncode": rc,
     }
-    if rc == 0:
+    if rc == 0:  # the trainer's own wall time: over every process of a resumed run
+        result["wall_s"] = json.loads((run_dir / "policy.json").read_text())["training"]["wall_s"]
         (run_dir / DONE).write_text(json.dumps(result, indent=2) + "\n")
     return result
 

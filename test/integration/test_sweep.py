@@ -45,6 +45,8 @@ def test_a_two_run_sweep_trains_both_evaluates_them_and_resumes(tmp_path):
             assert (tmp_path / name / f).is_file(), (name, f)
         run = json.loads((tmp_path / name / "sweep.json").read_text())
         assert run["returncode"] == 0 and "--steps 60" in run["command"]
+        policy = json.loads((tmp_path / name / "policy.json").read_text())
+        assert run["wall_s"] == policy["training"]["wall_s"]  # the trainer's, resumed or not
     summary = json.loads((tmp_path / "summary.json").read_text())
     assert [r["run"] for r in summary["runs"]] == names and not summary["failed"]
     for r in summary["runs"]:
