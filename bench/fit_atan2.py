@@ -41,12 +41,21 @@ def fit(degree: int) -> list[float]:
     return [float(coeffs[j]) for j in range(degree + 1)]
 
 
-def worst_ulps(fn, samples: int, rng: random.Random) -> tuple[float, tuple[float, float]]:
-    """Largest |fn(y, x) - atan2(y, x)| in ulps of the true value, and where."""
+def worst_ulps(
+    fn, samples: int, rng: random.Random, band: bool = False
+) -> tuple[float, tuple[float, float]]:
+    """Largest |fn(y, x) - atan2(y, x)| in ulps of the true value, and where: over arguments of
+    every quadrant and magnitude, or (``band``) with |y / x| or |x / y| in [0.40, 0.43], about
+    the reduction's switch at tan(pi/8), where the error is largest."""
     worst, where = 0.0, (0.0, 0.0)
     for _ in range(samples):
-        y = rng.uniform(-1.0, 1.0) * 10.0 ** rng.uniform(-3.0, 3.0)
         x = rng.uniform(-1.0, 1.0) * 10.0 ** rng.uniform(-3.0, 3.0)
+        if band:
+            y = x * rng.uniform(0.40, 0.43) * rng.choice((-1.0, 1.0))
+            if rng.random() < 0.5:
+                x, y = y, x
+        else:
+            y = rng.uniform(-1.0, 1.0) * 10.0 ** rng.uniform(-3.0, 3.0)
         exact = mp.atan2(mp.mpf(y), mp.mpf(x))
         err = abs(float(mp.mpf(fn(y, x)) - exact)) / math.ulp(float(exact))
         if err > worst:
@@ -69,8 +78,13 @@ def main() -> None:
         f"pi/2 {float(mp.pi / 2 - mp.mpf(module.PI_2))!r}, pi {float(mp.pi - mp.mpf(module.PI))!r}"
     )
     for name, fn in (("sim_world.atan2", module.atan2), ("libm", math.atan2)):
-        worst, (y, x) = worst_ulps(fn, args.samples, random.Random(1))
-        print(f"{name}: worst {worst:.2f} ulp over {args.samples} samples (y={y!r}, x={x!r})")
+        for band in (False, True):
+            worst, (y, x) = worst_ulps(fn, args.samples, random.Random(1), band)
+            print(
+                f"{name}: worst {worst:.2f} ulp over {args.samples} "
+                f"{'arguments about tan(pi/8)' if band else 'random arguments'} "
+                f"(y={y!r}, x={x!r})"
+            )
 
 
 if __name__ == "__main__":

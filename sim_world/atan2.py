@@ -7,9 +7,10 @@ numba (no fast-math: no fused multiply-adds) and CPython compute it bit for bit 
 ``kernels`` jits this very function, and the numpy specifications apply it element-wise
 (``dynamics.atan2_array``).
 
-Within 2.0 ulp of the true value over 200,000 random arguments (libm: 0.52 ulp), 1e-16 rad at
-worst: measured against 50-digit mpmath by ``bench/fit_atan2.py``, which also derived the
-coefficients. Zeros, signed
+Within 2.4 ulp of the true value (libm: 0.5 ulp), 1e-16 rad: the worst of 200,000 arguments
+about tan(pi/8), where the reduction switches and the error is largest, was 2.38 ulp, of
+200,000 random ones 2.20, against 50-digit mpmath (``bench/fit_atan2.py``, which also derived
+the coefficients). Zeros, signed
 zeros, infinities and NaN follow IEEE 754 ``atan2`` (tested against ``math.atan2``).
 
 Method: with n = min(|x|, |y|) and d = max(|x|, |y|), atan(n / d) in [0, pi/4] is a polynomial
