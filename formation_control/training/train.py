@@ -67,6 +67,26 @@ def polyak(target: nn.Module, source: nn.Module, tau: float) -> None:
             t.lerp_(s, tau)
 
 
+def actor_step(
+    cfg: DDPGConfig,
+    obs: torch.Tensor,
+    actor: Actor,
+    critic: Critic,
+    opt_a: torch.optim.Optimizer,
+    update: bool,
+) -> torch.Tensor:
+    """The actor's loss, -Q plus ``residual_penalty`` x the residual's mean square (0 for a
+    plain actor), and (if ``update``) one gradient step on it."""
+    action, residual = actor.act_and_residual(obs)
+    loss = -critic(obs, action).mean() + cfg.residual_penalty * residual.pow(2).sum(-1).mean()
+    if update:
+        opt_a.zero_grad()
+        loss.backward()
+        nn.utils.clip_grad_norm_(actor.parameters(), cfg.grad_clip)
+        opt_a.step()
+    return loss
+
+
 def ddpg_update(
     cfg: DDPGConfig,
     batch: tuple[np.ndarray, ...],
@@ -78,9 +98,8 @@ def ddpg_update(
     opt_c: torch.optim.Optimizer,
     update_actor: bool = True,
 ) -> tuple[float, float, float]:
-    """One critic step and (if ``update_actor``) one actor step on a minibatch; returns (critic
-    loss, actor loss, mean Q). The actor loss is -Q plus ``residual_penalty`` x the residual's
-    mean square (0 for a plain actor)."""
+    """One critic step and (if ``update_actor``) one actor step (``actor_step``) on a
+    minibatch; returns (critic loss, actor loss, mean Q)."""
     obs, act, rew, next_obs, term = (torch.from_numpy(x) for x in batch)
     with torch.no_grad():
         target = rew + cfg.gamma * (1.0 - term) * critic_t(next_obs, actor_t(next_obs))
@@ -90,15 +109,8 @@ def ddpg_update(
     critic_loss.backward()
     nn.utils.clip_grad_norm_(critic.parameters(), cfg.grad_clip)
     opt_c.step()
-    action, residual = actor.act_and_residual(obs)
-    actor_loss = (
-        -critic(obs, action).mean() + cfg.residual_penalty * residual.pow(2).sum(-1).mean()
-    )
+    actor_loss = actor_step(cfg, obs, actor, critic, opt_a, update_actor)
     if update_actor:
-        opt_a.zero_grad()
-        actor_loss.backward()
-        nn.utils.clip_grad_norm_(actor.parameters(), cfg.grad_clip)
-        opt_a.step()
         polyak(actor_t, actor, cfg.tau)
     polyak(critic_t, critic, cfg.tau)
     return critic_loss.item(), actor_loss.item(), q.mean().item()
@@ -118,7 +130,7 @@ def td3_update(
     """TD3's step on a minibatch: both critics toward r + gamma min(Q1', Q2') at the target
     actor's action plus clipped noise, then (if ``update_actor``, every ``policy_delay``-th
     call) the actor on Q1 and a Polyak update of every target. Returns (critic loss, actor
-    loss, mean Q1); the actor loss as ``ddpg_update``'s."""
+    loss, mean Q1)."""
     obs, act, rew, next_obs, term = (torch.from_numpy(x) for x in batch)
     with torch.no_grad():
         noise = (torch.randn_like(act) * cfg.target_noise_std).clamp(
@@ -136,15 +148,8 @@ def td3_update(
     for critic in critics:
         nn.utils.clip_grad_norm_(critic.parameters(), cfg.grad_clip)
     opt_c.step()
-    action, residual = actor.act_and_residual(obs)
-    actor_loss = (
-        -critics[0](obs, action).mean() + cfg.residual_penalty * residual.pow(2).sum(-1).mean()
-    )
+    actor_loss = actor_step(cfg, obs, actor, critics[0], opt_a, update_actor)
     if update_actor:
-        opt_a.zero_grad()
-        actor_loss.backward()
-        nn.utils.clip_grad_norm_(actor.parameters(), cfg.grad_clip)
-        opt_a.step()
         polyak(actor_t, actor, cfg.tau)
         for target_net, critic in zip(critics_t, critics):
             polyak(target_net, critic, cfg.tau)

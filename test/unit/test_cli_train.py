@@ -51,18 +51,21 @@ def test_options_override_the_recipe_and_nothing_else():
     ],
 )
 def test_bad_options_are_one_line_errors(line, message, capsys):
+    assert message in one_line_error(f"train --cost stream --out /tmp/x {line}", capsys)
+
+
+def one_line_error(command: str, capsys) -> str:
+    """The error argparse prints for ``command``, checked to be one line (no usage block)."""
     with pytest.raises(SystemExit):
-        parse(f"train --cost stream --out /tmp/x {line}")
+        parse(command)
     err = capsys.readouterr().err
-    assert message in err and err.count("\n") == 1, err  # no usage block before it
+    assert err.count("\n") == 1, err
+    return err
 
 
 @pytest.mark.parametrize("command", ["simulate --seed -3", "sweep --costs stream --seeds 0,x"])
 def test_bad_seeds_name_their_option(command, capsys):
-    with pytest.raises(SystemExit):
-        parse(command)
-    err = capsys.readouterr().err
-    assert "argument --seed" in err and err.count("\n") == 1, err
+    assert "argument --seed" in one_line_error(command, capsys)
 
 
 def test_resume_without_a_checkpoint_writes_nothing(tmp_path, capsys):
@@ -106,10 +109,7 @@ def test_too_short_a_run_is_refused_not_silently_changed():
     ],
 )
 def test_counts_below_one_are_refused_before_anything_runs(command, message, capsys):
-    with pytest.raises(SystemExit):
-        parse(command)
-    err = capsys.readouterr().err
-    assert message in err and err.count("\n") == 1, err
+    assert message in one_line_error(command, capsys)
 
 
 def test_a_missing_model_directory_is_named_as_such():
