@@ -52,12 +52,26 @@ def update_time_s(cfg: DDPGConfig, threads: int, n: int) -> float:
     )
     for _ in range(20):
         ddpg_update(
-            cfg, buf.sample(rng, cfg.batch_size), actor, critic, actor_t, critic_t, opt_a, opt_c
+            cfg,
+            buf.sample(rng, cfg.batch_size),
+            actor,
+            (critic,),
+            actor_t,
+            (critic_t,),
+            opt_a,
+            opt_c,
         )
     t0 = time.perf_counter()
     for _ in range(n):
         ddpg_update(
-            cfg, buf.sample(rng, cfg.batch_size), actor, critic, actor_t, critic_t, opt_a, opt_c
+            cfg,
+            buf.sample(rng, cfg.batch_size),
+            actor,
+            (critic,),
+            actor_t,
+            (critic_t,),
+            opt_a,
+            opt_c,
         )
     return (time.perf_counter() - t0) / n
 

@@ -91,15 +91,17 @@ def ddpg_update(
     cfg: DDPGConfig,
     batch: tuple[np.ndarray, ...],
     actor: Actor,
-    critic: Critic,
+    critics: tuple[Critic],
     actor_t: Actor,
-    critic_t: Critic,
+    critics_t: tuple[Critic],
     opt_a: torch.optim.Optimizer,
     opt_c: torch.optim.Optimizer,
     update_actor: bool = True,
 ) -> tuple[float, float, float]:
     """One critic step and (if ``update_actor``) one actor step (``actor_step``) on a
-    minibatch; returns (critic loss, actor loss, mean Q)."""
+    minibatch; returns (critic loss, actor loss, mean Q). ``critics`` and ``critics_t`` hold
+    the one critic and its target (``td3_update``'s signature)."""
+    (critic,), (critic_t,) = critics, critics_t
     obs, act, rew, next_obs, term = (torch.from_numpy(x) for x in batch)
     with torch.no_grad():
         target = rew + cfg.gamma * (1.0 - term) * critic_t(next_obs, actor_t(next_obs))
@@ -276,6 +278,9 @@ def train(
     }
     if cfg.algorithm == "td3":
         modules |= {"critic2": critics[1], "critic2_target": critics_t[1]}
+    update, actor_every = (
+        (td3_update, cfg.policy_delay) if cfg.algorithm == "td3" else (ddpg_update, 1)
+    )  # the actor learns every actor_every-th update
 
     def state(env_steps: int, finished: bool) -> dict:
         """What ``resume`` needs, after ``env_steps`` vector steps (at an episode boundary)."""
@@ -361,32 +366,19 @@ def train(
             ep["n"] += 1
             if step >= cfg.learning_starts:
                 for _ in range(cfg.updates_per_step):
-                    batch = buffer.sample(rng, cfg.batch_size)
-                    if cfg.algorithm == "td3":
-                        losses = td3_update(
+                    ep["losses"].append(
+                        update(
                             cfg,
-                            batch,
+                            buffer.sample(rng, cfg.batch_size),
                             actor,
                             critics,
                             actor_t,
                             critics_t,
                             opt_a,
                             opt_c,
-                            step >= cfg.actor_starts and (updates + 1) % cfg.policy_delay == 0,
+                            step >= cfg.actor_starts and (updates + 1) % actor_every == 0,
                         )
-                    else:
-                        losses = ddpg_update(
-                            cfg,
-                            batch,
-                            actor,
-                            critic,
-                            actor_t,
-                            critics_t[0],
-                            opt_a,
-                            opt_c,
-                            step >= cfg.actor_starts,
-                        )
-                    ep["losses"].append(losses)
+                    )
                     updates += 1
             if truncated.all():
                 episode += 1
