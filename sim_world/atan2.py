@@ -10,8 +10,8 @@ numba (no fast-math: no fused multiply-adds) and CPython compute it bit for bit 
 Within 2.4 ulp of the true value (libm: 0.5 ulp), 1e-16 rad: the worst of 200,000 arguments
 about tan(pi/8), where the reduction switches and the error is largest, was 2.38 ulp, of
 200,000 random ones 2.20, against 50-digit mpmath (``bench/fit_atan2.py``, which also derived
-the coefficients). Zeros, signed
-zeros, infinities and NaN follow IEEE 754 ``atan2`` (tested against ``math.atan2``).
+the coefficients). Zeros, signed zeros, infinities and NaN follow IEEE 754 ``atan2`` (tested
+against ``math.atan2``).
 
 Method: with n = min(|x|, |y|) and d = max(|x|, |y|), atan(n / d) in [0, pi/4] is a polynomial
 u + u z P(z), z = u^2, of u = n / d below tan(pi/8), or pi/4 + the same of

@@ -29,7 +29,7 @@ from sim_world.params import WorldParams
 drop_stale_caches(__file__)
 
 _TWO_PI = 2.0 * math.pi
-_atan2 = numba.njit(cache=True, inline="always")(atan2.atan2)
+atan2_jit = numba.njit(cache=True, inline="always")(atan2.atan2)  # the lidar's too
 _DEG_TO_RAD = math.pi / 180.0  # math.radians's factor (CPython: x * (pi / 180))
 
 
@@ -247,10 +247,10 @@ def _agents_kernel(
                         pair_m[w, f, b - 1] = d
                 out_in_range[w, f, b] = d <= zone
                 out_range[w, f, b] = d + range_std * noise[w, f, b]
-                a = _atan2(dy, dx) - heading[w, f] + bearing_std * noise[w, f, n_agents + b]
+                a = atan2_jit(dy, dx) - heading[w, f] + bearing_std * noise[w, f, n_agents + b]
                 out_bearing[w, f, b] = _wrap(a)
             dx, dy = x - nav[w, 0], y - nav[w, 1]
-            a = _atan2(dy, dx) + bearing_std * noise[w, f, 2 * n_agents]
+            a = atan2_jit(dy, dx) + bearing_std * noise[w, f, 2 * n_agents]
             out_broadcast[w, f] = _wrap(a)
             # the navigator's distance: hypot(-dx, -dy) is hypot(dx, dy), bit for bit
             out_valid[w, f] = out_in_range[w, f, 0]
@@ -373,7 +373,7 @@ def _navigator_kernel(
     out = np.empty_like(state)
     for w in numba.prange(state.shape[0]):
         x, y, v, alpha = state[w, 0], state[w, 1], state[w, 2], state[w, 3]
-        err = _wrap(_atan2(goal[w, 1] - y, goal[w, 0] - x) - alpha)
+        err = _wrap(atan2_jit(goal[w, 1] - y, goal[w, 0] - x) - alpha)
         v = min(v + dv, v_max)
         omega = min(max(gain * err, -omega_max), omega_max)
         chord, half_turn = _chord(v, omega, dt)

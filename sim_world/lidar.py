@@ -14,9 +14,9 @@ import math
 import numba
 import numpy as np
 
-from sim_world.atan2 import atan2
 from sim_world.beams import BeamGeometry
 from sim_world.jit_cache import drop_stale_caches
+from sim_world.kernels import atan2_jit
 
 drop_stale_caches(__file__)
 
@@ -46,7 +46,6 @@ def _ray_disc(ox: float, oy: float, ux: float, uy: float, cx: float, cy: float, 
 
 
 _ray_disc_jit = numba.njit(cache=True, inline="always")(_ray_disc)
-_atan2 = numba.njit(cache=True, inline="always")(atan2)
 
 
 @numba.njit(cache=True, inline="always")
@@ -83,7 +82,7 @@ def _cast_robot(
             first, last = 0, n_beams - 1
             continue
         half = math.asin(r / dist)  # angular half-width of the disc
-        lo = (_atan2(dy, dx) - h - half - angle_min) % two_pi
+        lo = (atan2_jit(dy, dx) - h - half - angle_min) % two_pi
         hi = lo + 2.0 * half
         for shift in (0.0, two_pi):
             b0 = max(0, int(math.ceil((lo - shift) / inc)))

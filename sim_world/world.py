@@ -121,8 +121,9 @@ class World:
             self._process.reseed(w, g["process"])
             self._lidar.reseed(w, g["lidar"])
             self._sensing.reseed(w, g["sensing"])
-        self.navigators.reset_at(worlds, [g["navigator"] for g in gens])
-        self._navigator_bits[worlds] = addresses([g["navigator"] for g in gens])
+        navigators = [g["navigator"] for g in gens]
+        self.navigators.reset_at(worlds, navigators)
+        self._navigator_bits[worlds] = addresses(navigators)
         self._place(worlds)
 
     def _place(self, worlds: Iterable[int]) -> None:
