@@ -4,19 +4,30 @@ A numba kernel cannot hold a list of Generators, and handing it one Generator at
 costs ~13 us of unboxing per call (more than the work). Instead a kernel gets each world's
 ``BitGenerator`` as two addresses, its C ``next_double`` and its state, and calls it through
 an intrinsic; ``uniform`` then computes ``low + (high - low) * next_double()``, numpy's own
-``random_uniform``, so the stream advances and reads exactly as ``Generator.uniform`` would.
-The addresses are arguments, not globals, so the kernels stay cacheable.
+``random_uniform``, so the stream advances and reads exactly as ``Generator.uniform`` would, and
+``standard_normal`` is numpy's ziggurat (``random_standard_normal``, with its tables as numba
+carries them), so it reads what ``Generator.standard_normal`` would. ``fill_normal`` fills
+whole worlds' noise blocks this way, the worlds over numba's threads. The addresses are
+arguments, not globals, so the kernels stay cacheable.
 """
 
 from __future__ import annotations
 
 import ctypes
+import math
 
 import numba
 import numpy as np
 from llvmlite import ir
 from numba import types
 from numba.extending import intrinsic
+from numba.np.random._constants import (
+    fi_double,
+    ki_double,
+    wi_double,
+    ziggurat_nor_inv_r,
+    ziggurat_nor_r,
+)
 
 from sim_world.jit_cache import drop_stale_caches
 
@@ -24,11 +35,16 @@ drop_stale_caches(__file__)
 
 
 def addresses(generators: list[np.random.Generator]) -> np.ndarray:
-    """(n, 2) uint64: each generator's ``next_double`` function and state addresses."""
-    out = np.empty((len(generators), 2), dtype=np.uint64)
+    """(n, 3) uint64: each generator's ``next_double`` function, state and ``next_uint64``
+    function addresses."""
+    out = np.empty((len(generators), 3), dtype=np.uint64)
     for k, g in enumerate(generators):
         bits = g.bit_generator.ctypes
-        out[k] = ctypes.cast(bits.next_double, ctypes.c_void_p).value, bits.state_address
+        out[k] = (
+            ctypes.cast(bits.next_double, ctypes.c_void_p).value,
+            bits.state_address,
+            ctypes.cast(bits.next_uint64, ctypes.c_void_p).value,
+        )
     return out
 
 
@@ -46,7 +62,67 @@ def _next_double(typingctx, fn_addr, state_addr):  # pragma: no cover - jit
     return sig, codegen
 
 
+@intrinsic
+def _next_uint64(typingctx, fn_addr, state_addr):  # pragma: no cover - jit
+    """Call the C ``uint64_t next_uint64(void *state)`` at ``fn_addr`` on ``state_addr``."""
+    sig = types.uint64(types.uint64, types.uint64)
+
+    def codegen(context, builder, signature, args):
+        void_p = ir.IntType(8).as_pointer()
+        fn_type = ir.FunctionType(ir.IntType(64), [void_p])
+        fn = builder.inttoptr(args[0], fn_type.as_pointer())
+        return builder.call(fn, [builder.inttoptr(args[1], void_p)])
+
+    return sig, codegen
+
+
 @numba.njit(cache=True, inline="always")
 def uniform(bitgen, low, high):  # pragma: no cover - jit
     """``Generator.uniform(low, high)`` of the generator whose ``addresses`` row is ``bitgen``."""
     return low + (high - low) * _next_double(bitgen[0], bitgen[1])
+
+
+@numba.njit(cache=True)
+def standard_normal(bitgen):  # pragma: no cover - jit
+    """``Generator.standard_normal()``: numpy's ziggurat step for step (a 52-bit magnitude, a
+    sign bit and a layer index from one ``next_uint64``; the rare wedge and tail cases from
+    ``next_double``), so the same draws, in the same order, from the same stream."""
+    fn_double, state, fn_uint64 = bitgen[0], bitgen[1], bitgen[2]
+    while True:
+        r = _next_uint64(fn_uint64, state)
+        idx = r & 0xFF
+        r >>= 8
+        sign = r & 0x1
+        rabs = (r >> 1) & 0x000FFFFFFFFFFFFF
+        x = rabs * wi_double[idx]
+        if sign & 0x1:
+            x = -x
+        if rabs < ki_double[idx]:
+            return x
+        if idx == 0:
+            while True:  # the tail beyond r, 1 - U so that log never sees 0
+                xx = -ziggurat_nor_inv_r * math.log1p(-_next_double(fn_double, state))
+                yy = -math.log1p(-_next_double(fn_double, state))
+                if yy + yy > xx * xx:
+                    return -(ziggurat_nor_r + xx) if (rabs >> 8) & 0x1 else ziggurat_nor_r + xx
+        elif (fi_double[idx - 1] - fi_double[idx]) * _next_double(fn_double, state) + fi_double[
+            idx
+        ] < math.exp(-0.5 * x * x):
+            return x
+
+
+@numba.njit(parallel=True, cache=True)
+def _fill_rows(bitgens, rows, worlds):  # pragma: no cover - jit
+    for k in numba.prange(worlds.size):
+        w = worlds[k]
+        for j in range(rows.shape[1]):
+            rows[w, j] = standard_normal(bitgens[w])
+
+
+def fill_normal(bitgens: np.ndarray, rows: np.ndarray, worlds: np.ndarray) -> None:
+    """``generator[w].standard_normal(out=rows[w])`` for each of ``worlds`` (int indices), each
+    world's draws in order from its own stream, the worlds over numba's threads. ``bitgens``
+    (W, 3) from ``addresses``; ``rows`` (W, ...) C-contiguous float64, filled in place."""
+    if not rows.flags.c_contiguous or rows.dtype != np.float64:
+        raise ValueError("rows must be a C-contiguous float64 array")
+    _fill_rows(bitgens, rows.reshape(rows.shape[0], -1), np.asarray(worlds, dtype=np.int64))

@@ -191,7 +191,7 @@ def scan(
     pool,
 ) -> np.ndarray:
     """Noisy readings (W, R, n_beams), ``+inf`` = no return, in one pass: ``cast``, then
-    ``finalize_returns`` with noise drawn only for returns from a ``rng.NormalPool`` (each
+    ``finalize_returns`` with noise drawn only for returns from a ``noise.NormalPool`` (each
     world's next entries, in robot-then-beam order), rounded to float32 as a LaserScan carries
     them, so offline and ROS runs read the same numbers. Arguments as for ``cast``."""
     n_robots = heading_rad.shape[1]

@@ -26,7 +26,8 @@ from sim_world.kernels import (
 )
 from sim_world.navigator import Navigators
 from sim_world.params import WorldParams
-from sim_world.rng import BlockNormal, NormalPool, Zeros, world_generators
+from sim_world.noise import BlockNormal, NormalPool, Zeros
+from sim_world.rng import world_generators
 from sim_world.sensing import Measurements
 
 
@@ -52,9 +53,9 @@ class World:
         self._noise_std = params.noise_scale * np.sqrt(params.process_noise_cov)  # (5,)
         gens = [world_generators(s) for s in self.seeds]
         self._scenario_rng = [g["scenario"] for g in gens]
-        self._scenario_bits = addresses(self._scenario_rng)  # (W, 2) for the jitted respawns
+        self._scenario_bits = addresses(self._scenario_rng)  # (W, 3) for the jitted respawns
         self.navigators = Navigators(p, [g["navigator"] for g in gens])
-        self._navigator_bits = addresses(self.navigators.generators)  # (W, 2) for its kernel
+        self._navigator_bits = addresses(self.navigators.generators)  # (W, 3) for its kernel
         self._process = block_normal(gens, "process", (F, 5), np.any(self._noise_std > 0))
         self._lidar = NormalPool([g["lidar"] for g in gens])
         self._sensing = block_normal(

@@ -86,7 +86,7 @@ def test_returns_beyond_range_become_no_return():
 
 def test_scan_is_cast_then_finalize_returns_with_pooled_noise_in_float32():
     from sim_world.lidar import scan
-    from sim_world.rng import NormalPool
+    from sim_world.noise import NormalPool
 
     world = random_world(np.random.default_rng(3))
     true = cast(*world, 0.0707, GEOM)

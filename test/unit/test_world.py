@@ -54,7 +54,7 @@ def test_a_noise_that_is_off_draws_nothing_and_changes_nothing(monkeypatch):
     """Noiseless process and sensing (and a noiseless lidar) skip their draws; the run is bit
     for bit the one that draws and scales them by 0."""
     import sim_world.world as world_module
-    from sim_world.rng import BlockNormal, Zeros
+    from sim_world.noise import BlockNormal, Zeros
 
     quiet = WorldParams(noise_scale=0.0, lidar_noise_std_m=0.0)
     accel = np.random.default_rng(1).uniform(-0.3, 0.3, size=(300, 3, P.n_followers, 2))

@@ -1,0 +1,114 @@
+"""The world's Gaussian noise: per-world blocks and pools of standard normal draws.
+
+Each world draws from its own ``Generator`` (``rng.world_generators``), in order, so its noise
+is a function of its seed and history alone, whatever batch it runs in. The blocks and pools
+are filled by a jitted kernel (``bitgen.fill_normal``) that runs numpy's own ziggurat on each
+world's stream, the worlds over numba's threads: the draws numpy's ``standard_normal`` would
+give, at a fraction of its per-call cost.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from sim_world.bitgen import addresses, fill_normal
+
+
+class _Streams:
+    """The worlds' generators and their addresses for the kernel (kept together: the
+    addresses point into these generators, so a copy or pickle takes its own)."""
+
+    def __init__(self, generators: list[np.random.Generator]) -> None:
+        self._gens = list(generators)
+        self._bits = addresses(self._gens)  # (W, 3)
+
+    def __getstate__(self) -> dict:
+        state = self.__dict__.copy()
+        del state["_bits"]
+        return state
+
+    def __setstate__(self, state: dict) -> None:
+        self.__dict__.update(state)
+        self._bits = addresses(self._gens)
+
+    def _set(self, world: int, generator: np.random.Generator) -> None:
+        self._gens[world] = generator
+        self._bits[world] = addresses([generator])[0]
+
+
+class BlockNormal(_Streams):
+    """Standard normal draws of shape ``(n_worlds, *shape)`` per step, one stream per world,
+    drawn ``block`` steps at a time (each world's block in step order, as its Generator
+    would draw them one step at a time)."""
+
+    def __init__(
+        self, generators: list[np.random.Generator], shape: tuple[int, ...], block: int = 64
+    ) -> None:
+        super().__init__(generators)
+        self._block = block
+        self._buf = np.empty((len(generators), block, *shape))  # (n_worlds, block, *shape)
+        self._all = np.arange(len(generators))  # (n_worlds,)
+        self._next = block
+
+    def reseed(self, world: int, generator: np.random.Generator) -> None:
+        """Give ``world`` a new stream from this step on: the rest of the current block is
+        drawn from it now, so its draws are the new stream's in order, as for a fresh world."""
+        self._set(world, generator)
+        if self._next < self._block:
+            generator.standard_normal(out=self._buf[world, self._next :])
+
+    def draw(self) -> np.ndarray:
+        """Next step's draws, ``(n_worlds, *shape)`` (a view into the block)."""
+        if self._next == self._block:
+            fill_normal(self._bits, self._buf, self._all)
+            self._next = 0
+        out = self._buf[:, self._next]
+        self._next += 1
+        return out
+
+
+class Zeros:
+    """The draws of a noise whose std devs are all 0: zeros, and nothing drawn.
+
+    Every world's streams are its own, so leaving one untouched changes no other draw, and
+    0 x a draw is exactly 0: the world is bit for bit the one that drew and scaled them.
+    """
+
+    def __init__(self, n_worlds: int, shape: tuple[int, ...]) -> None:
+        self._zeros = np.zeros((n_worlds, *shape))  # (n_worlds, *shape)
+        self._zeros.flags.writeable = False
+
+    def reseed(self, world: int, generator: np.random.Generator) -> None:
+        """Nothing to reseed: no draw is ever taken."""
+
+    def draw(self) -> np.ndarray:
+        return self._zeros
+
+
+class NormalPool(_Streams):
+    """Per-world pools of standard normal draws consumed a variable number at a time.
+
+    The lidar adds noise to returns only, so how many draws a world uses per step depends
+    on what it sees; each world consumes its own pool in order, which keeps every world's
+    noise a function of its own seed and history alone. ``buffer`` (W, size) and
+    ``cursor`` (W,) are handed to the numba kernel, which advances ``cursor``.
+    """
+
+    def __init__(self, generators: list[np.random.Generator], size: int = 8192) -> None:
+        super().__init__(generators)
+        self.buffer = np.empty((len(generators), size))  # (W, size)
+        self.cursor = np.full(len(generators), size, dtype=np.int64)  # (W,) next unused draw
+
+    def reseed(self, world: int, generator: np.random.Generator) -> None:
+        """Give ``world`` a new stream; its pool is refilled from it at the next ``reserve``."""
+        self._set(world, generator)
+        self.cursor[world] = self.buffer.shape[1]
+
+    def reserve(self, n: int) -> None:
+        """Make sure every world has at least ``n`` unused draws (refilling the whole pool)."""
+        size = self.buffer.shape[1]
+        if n > size:
+            raise ValueError(f"cannot reserve {n} draws from a pool of {size}")
+        low = np.flatnonzero(size - self.cursor < n)
+        fill_normal(self._bits, self.buffer, low)
+        self.cursor[low] = 0
