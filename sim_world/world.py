@@ -25,8 +25,8 @@ from sim_world.kernels import (
     respawn_obstacles,
 )
 from sim_world.navigator import Navigators
-from sim_world.params import WorldParams
 from sim_world.noise import BlockNormal, NormalPool, Zeros
+from sim_world.params import WorldParams
 from sim_world.rng import world_generators
 from sim_world.sensing import Measurements
 
