@@ -45,15 +45,19 @@ P8, P9, P10 = -0.050854078345894844, 0.03923044778479309, -0.019175404711104935
 
 
 def atan2(y: float, x: float) -> float:
-    """The angle of (x, y) in [-pi, pi] [rad].
+    """The angle of (x, y) in [-pi, pi] [rad]."""
+    hi, lo = reduced(abs(x), abs(y))
+    return quadrant(hi, lo, y, x)
+
+
+def reduced(ax: float, ay: float) -> tuple[float, float]:
+    """atan2(|y|, |x|) in [0, pi/2] as hi + lo, from ``ax`` = |x| and ``ay`` = |y|: what
+    (x, y) and (-x, -y) share, so that a pair of agents takes it once for both bearings.
 
     The cases are 0/1 factors, not branches (the quadrants come in any order, and a branch
     mispredicted costs more than the arithmetic); x 1 and x 0 are exact, so every sum is that
     of the chosen terms alone.
     """
-    ax, ay = abs(x), abs(y)
-    if ax != ax or ay != ay:  # NaN
-        return x + y
     n, d = min(ax, ay), max(ax, ay)
     if d == 0.0 or d == math.inf:  # both zero, or an infinity
         u, hi, lo = 0.0, (PI_4 if n == d and d > 0.0 else 0.0), 0.0
@@ -68,7 +72,14 @@ def atan2(y: float, x: float) -> float:
     )  # Estrin's scheme: a shorter chain of dependent operations than Horner's
     lo = lo + (u + u * z * p)  # atan(n / d) = hi + lo
     s = 1.0 if ay > ax else 0.0  # 1: pi/2 - that
-    hi, lo = s * PI_2 + (1.0 - 2.0 * s) * hi, s * PI_2_LO + (1.0 - 2.0 * s) * lo
+    return s * PI_2 + (1.0 - 2.0 * s) * hi, s * PI_2_LO + (1.0 - 2.0 * s) * lo
+
+
+def quadrant(hi: float, lo: float, y: float, x: float) -> float:
+    """atan2(y, x) from ``reduced(|x|, |y|)`` = hi + lo: pi - that where x < 0, and y's sign
+    (NaN in, NaN out)."""
+    if x != x or y != y:
+        return x + y
     sx = math.copysign(1.0, x)  # -1 (x < 0, -0 included): pi - that
     w = 0.5 - 0.5 * sx
     hi, lo = w * PI + sx * hi, w * PI_LO + sx * lo

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -36,3 +37,9 @@ class BeamGeometry:
     def angles_rad(self) -> np.ndarray:
         """(n_beams,)"""
         return self.angle_min_rad + self.angle_increment_rad * np.arange(self.n_beams)
+
+    @cached_property
+    def directions(self) -> np.ndarray:
+        """(2, n_beams): cos and sin of each beam's angle, which the ray caster rotates by the
+        robot's heading instead of taking two functions per beam."""
+        return np.stack([np.cos(self.angles_rad), np.sin(self.angles_rad)])

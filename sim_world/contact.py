@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from sim_world.dynamics import ALPHA, V, X, Y
+from sim_world.dynamics import ALPHA, V, X, Y, distance
 
 # A footprint is in contact where it overlaps by more than this [m]. A push leaves it touching
 # to within a rounding error, often inside by ~1e-16 m: without the tolerance a follower at
@@ -37,14 +37,14 @@ def resolve_contacts(
     )  # (W, F, 2)
     # followers vs obstacles
     diff = pos[:, :, None, :] - obs_centre_m[:, None, :, :]  # (W, F, O, 2)
-    dist = np.hypot(diff[..., 0], diff[..., 1])  # (W, F, O)
+    dist = distance(diff[..., 0], diff[..., 1])  # (W, F, O)
     reach = obs_radius_m[:, None, :] + body_radius_m
     hit_obs = (obs_radius_m[:, None, :] > 0.0) & (dist < reach - CONTACT_TOLERANCE_M)
     normal = _unit_away(diff, dist, backward[:, :, None, :])
     pos += np.sum(np.where(hit_obs[..., None], normal * (reach - dist)[..., None], 0.0), axis=2)
     # follower pairs
     diff = pos[:, :, None, :] - pos[:, None, :, :]  # (W, F, F, 2)
-    dist = np.hypot(diff[..., 0], diff[..., 1])
+    dist = distance(diff[..., 0], diff[..., 1])
     n = state.shape[1]
     hit_pair = (dist < 2.0 * body_radius_m - CONTACT_TOLERANCE_M) & ~np.eye(n, dtype=bool)
     normal = _unit_away(diff, dist, backward[:, :, None, :])
@@ -66,7 +66,7 @@ def obstacle_clearance(
     ``pos_m`` (W, F, 2), ``obs_centre_m`` (W, O, 2), ``obs_radius_m`` (W, O) (0 = absent)."""
     diff = pos_m[:, :, None, :] - obs_centre_m[:, None, :, :]  # (W, F, O, 2)
     gap = (
-        np.hypot(diff[..., 0], diff[..., 1]) - obs_radius_m[:, None, :] - body_radius_m
+        distance(diff[..., 0], diff[..., 1]) - obs_radius_m[:, None, :] - body_radius_m
     )  # (W, F, O)
     gap = np.where(obs_radius_m[:, None, :] > 0.0, gap, np.inf)
     return gap.min(axis=2, initial=np.inf)

@@ -22,6 +22,17 @@ def atan2_array(y: np.ndarray, x: np.ndarray) -> np.ndarray:
         return np.asarray(_ATAN2(y, x), dtype=np.float64)
 
 
+def distance(dx_m, dy_m):
+    """|(dx, dy)| as sqrt(dx dx + dy dy) [m], the world's distance function, arrays or floats.
+
+    Not ``hypot``: libm's costs ~23 ns a call on this project's 2-core machine (its guard
+    against overflow and its extra precision), this ~3 ns, and the world's offsets (metres)
+    neither overflow nor underflow; the result is within 1 ulp of the true length. The
+    kernels jit this very function, so they and the numpy specifications agree bit for bit.
+    """
+    return np.sqrt(dx_m * dx_m + dy_m * dy_m)
+
+
 def wrap_angle(angle_rad: np.ndarray) -> np.ndarray:
     """Wrap to (-pi, pi]."""
     return np.pi - np.mod(np.pi - angle_rad, 2.0 * np.pi)

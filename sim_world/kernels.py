@@ -6,11 +6,10 @@ Each follows its numpy specification operation for operation, so results are bit
 ``sensing.measure_agents`` with the noise scaled inside; ``navigator_advance`` =
 ``navigator.navigator_step`` + ``goal_reached`` + ``scenario.next_goal``; ``respawn_obstacles`` =
 ``scenario.outside_square`` + ``respawn_obstacle`` per obstacle out, drawing from each world's
-Generator (``bitgen``). Distances use ``math.hypot``, which numba takes from
-libm, as ``np.hypot`` does; bearings the world's own ``atan2`` (``sim_world/atan2.py``), jitted
-here and applied element-wise by the specifications. The tests compare each kernel with its
-specification. Kept apart from those modules so the controllers, which
-import them, never load numba.
+Generator (``bitgen``). Distances are the world's ``dynamics.distance`` and bearings its own
+``atan2`` (``sim_world/atan2.py``): the very functions the specifications apply, jitted here.
+The tests compare each kernel with its specification. Kept apart from those modules so the
+controllers, which import them, never load numba.
 """
 
 from __future__ import annotations
@@ -22,27 +21,48 @@ import numpy as np
 
 from sim_world import atan2, bitgen, scenario
 from sim_world.contact import CONTACT_TOLERANCE_M
-from sim_world.dynamics import V, X, Y
+from sim_world.dynamics import V, X, Y, distance
 from sim_world.jit_cache import drop_stale_caches
 from sim_world.params import WorldParams
 
 drop_stale_caches(__file__)
 
 _TWO_PI = 2.0 * math.pi
-atan2_jit = numba.njit(cache=True, inline="always")(atan2.atan2)  # the lidar's too
+_distance = numba.njit(cache=True, inline="always")(distance)
+_atan2_reduced = numba.njit(cache=True, inline="always")(atan2.reduced)
+_atan2_quadrant = numba.njit(cache=True, inline="always")(atan2.quadrant)
+
+
+@numba.njit(cache=True, inline="always")
+def atan2_jit(y, x):  # pragma: no cover - jit
+    """``atan2.atan2`` jitted (the lidar's too): its two steps, as it composes them."""
+    hi, lo = _atan2_reduced(abs(x), abs(y))
+    return _atan2_quadrant(hi, lo, y, x)
+
+
 _DEG_TO_RAD = math.pi / 180.0  # math.radians's factor (CPython: x * (pi / 180))
 
 
 @numba.njit(cache=True, inline="always")
+def mod_two_pi(r):  # pragma: no cover - jit
+    """``np.mod(r, 2 pi)`` (Python's float %) bit for bit, without its ``fmod`` where r is
+    within a period of [0, 2 pi), the world's every case, as ``fmod`` costs more than the rest
+    of a kernel's arithmetic: there the mod is r itself (+ 0.0: -0 gives +0, as np.mod),
+    r - 2 pi (exact by Sterbenz's lemma, fmod's own result) or r + 2 pi (fmod's r, then
+    np.mod's sign fix). The lidar's too."""
+    if 0.0 <= r < _TWO_PI:
+        return r + 0.0
+    if _TWO_PI <= r < 2.0 * _TWO_PI:
+        return r - _TWO_PI
+    if -_TWO_PI < r < 0.0:
+        return r + _TWO_PI
+    return r % _TWO_PI  # NaN and infinities included
+
+
+@numba.njit(cache=True, inline="always")
 def _wrap(angle):  # pragma: no cover - jit
-    """``dynamics.wrap_angle`` bit for bit: pi - mod(pi - angle, 2 pi), the mod taken as
-    np.mod (and Python's float %) take it, but skipped where it is the identity (pi - angle
-    already in [0, 2 pi), the common case; fmod is exact there), as it costs more than the rest
-    of a kernel's arithmetic."""
-    r = math.pi - angle
-    if not 0.0 <= r < _TWO_PI:  # NaN included
-        r = r % _TWO_PI
-    return math.pi - r
+    """``dynamics.wrap_angle`` bit for bit: pi - mod(pi - angle, 2 pi)."""
+    return math.pi - mod_two_pi(math.pi - angle)
 
 
 @numba.njit(cache=True, inline="always")
@@ -126,9 +146,8 @@ def _push_world(pos, discs, radius, body_r, pairs, state, flags, w):  # pragma: 
     (reach - dist)`` summed over them, the normal being the offset over its length, or backward
     where the centres coincide. Obstacles (``discs`` (W, O, 2), ``radius`` (W, O)): reach =
     radius + body_r, absent where the radius is 0. Pairs (``pairs``, ``discs`` = ``pos``
-    before): the other followers, reach = 2 body_r, half the depth each. ``math.hypot`` is
-    libm's, as ``np.hypot``; it is skipped where one offset alone reaches, as hypot >= each
-    offset."""
+    before): the other followers, reach = 2 body_r, half the depth each. The distance is
+    skipped where one offset alone reaches, as it is >= each offset."""
     n_robots = flags.shape[1]
     n_discs = discs.shape[1]
     scale = 0.5 if pairs else 1.0
@@ -147,7 +166,7 @@ def _push_world(pos, discs, radius, body_r, pairs, state, flags, w):  # pragma: 
             dx, dy = pos[w, i, 0] - discs[w, k, 0], pos[w, i, 1] - discs[w, k, 1]
             if abs(dx) >= reach or abs(dy) >= reach:
                 continue
-            d = math.hypot(dx, dy)
+            d = _distance(dx, dy)
             if not d < reach - CONTACT_TOLERANCE_M:
                 continue
             any_hit = True
@@ -219,17 +238,20 @@ def _agents_kernel(
     out_in_range,
     out_broadcast,
     out_valid,
-    pair_m,
+    pair,
 ):  # pragma: no cover - jit
     """``sensing.measure_agents`` element by element, in numpy's operation order: the offset
     b - a to every agent b from follower a (the navigator is agent 0), and the broadcast
-    from the navigator to the follower. ``pair_m`` (W, F, F): scratch for the followers' pair
-    distances, each taken once (a - b is exactly -(b - a), and hypot ignores signs)."""
+    from the navigator to the follower. What a - b shares with b - a is taken once: a - b is
+    exactly -(b - a) (+0 where they are equal), and the distance and ``atan2.reduced`` read only
+    magnitudes, so the pair's distance and reduced angle serve both ends (``pair`` (W, F, F, 3):
+    scratch for them), and the navigator's serve the broadcast."""
     n_worlds, n_followers = heading.shape
     n_agents = n_followers + 1
     for w in numba.prange(n_worlds):
         for f in range(n_followers):
             x, y = followers[w, f, 0], followers[w, f, 1]
+            nav_hi = nav_lo = 0.0
             for b in range(n_agents):
                 if b == f + 1:  # its own entry
                     out_range[w, f, b] = out_bearing[w, f, b] = math.nan
@@ -239,20 +261,28 @@ def _agents_kernel(
                     dx, dy = nav[w, 0] - x, nav[w, 1] - y
                 else:
                     dx, dy = followers[w, b - 1, 0] - x, followers[w, b - 1, 1] - y
-                if 0 < b < f + 1:  # follower b - 1 took this pair's hypot(-dx, -dy): the same
-                    d = pair_m[w, b - 1, f]
+                if 0 < b < f + 1:  # follower b - 1 took this pair's: the same
+                    d, hi, lo = pair[w, b - 1, f, 0], pair[w, b - 1, f, 1], pair[w, b - 1, f, 2]
                 else:
-                    d = math.hypot(dx, dy)
+                    d = _distance(dx, dy)
+                    hi, lo = _atan2_reduced(abs(dx), abs(dy))
                     if b > f + 1:
-                        pair_m[w, f, b - 1] = d
+                        pair[w, f, b - 1, 0], pair[w, f, b - 1, 1] = d, hi
+                        pair[w, f, b - 1, 2] = lo
+                    else:
+                        nav_hi, nav_lo = hi, lo
                 out_in_range[w, f, b] = d <= zone
                 out_range[w, f, b] = d + range_std * noise[w, f, b]
-                a = atan2_jit(dy, dx) - heading[w, f] + bearing_std * noise[w, f, n_agents + b]
+                a = (
+                    _atan2_quadrant(hi, lo, dy, dx)
+                    - heading[w, f]
+                    + bearing_std * noise[w, f, n_agents + b]
+                )
                 out_bearing[w, f, b] = _wrap(a)
             dx, dy = x - nav[w, 0], y - nav[w, 1]
-            a = atan2_jit(dy, dx) + bearing_std * noise[w, f, 2 * n_agents]
+            a = _atan2_quadrant(nav_hi, nav_lo, dy, dx) + bearing_std * noise[w, f, 2 * n_agents]
             out_broadcast[w, f] = _wrap(a)
-            # the navigator's distance: hypot(-dx, -dy) is hypot(dx, dy), bit for bit
+            # the navigator's distance: that of (-dx, -dy) is that of (dx, dy), bit for bit
             out_valid[w, f] = out_in_range[w, f, 0]
 
 
@@ -289,7 +319,7 @@ def measure_agents(
         float(bearing_noise_std_rad),
         np.asarray(normal, dtype=np.float64),
         *out.values(),
-        np.empty((W, F, F)),
+        np.empty((W, F, F, 3)),
     )
     return out
 
@@ -319,7 +349,7 @@ def _respawn_kernel(
                 cx, cy = nav[w, 0] + ox, nav[w, 1] + oy
                 found = True
                 for k in range(followers.shape[1]):
-                    d = math.hypot(followers[w, k, 0] - cx, followers[w, k, 1] - cy)
+                    d = _distance(followers[w, k, 0] - cx, followers[w, k, 1] - cy)
                     if d - r < d_risk:
                         found = False
                         break
@@ -383,7 +413,7 @@ def _navigator_kernel(
         out[w, 2] = v + dt * 0.0
         out[w, 3] = _wrap(alpha + dt * omega)
         out[w, 4] = omega + dt * 0.0
-        if math.hypot(goal[w, 0] - out[w, 0], goal[w, 1] - out[w, 1]) <= tolerance:
+        if _distance(goal[w, 0] - out[w, 0], goal[w, 1] - out[w, 1]) <= tolerance:
             dist = bitgen.uniform(bitgens[w], goal_min, goal_max)
             bearing = out[w, 3] + bitgen.uniform(bitgens[w], -spread, spread) * _DEG_TO_RAD
             goal[w, 0] = goal[w, 0] + dist * math.cos(bearing)

@@ -16,7 +16,7 @@ import numpy as np
 
 from sim_world.beams import BeamGeometry
 from sim_world.jit_cache import drop_stale_caches
-from sim_world.kernels import atan2_jit
+from sim_world.kernels import atan2_jit, mod_two_pi
 
 drop_stale_caches(__file__)
 
@@ -50,15 +50,17 @@ _ray_disc_jit = numba.njit(cache=True, inline="always")(_ray_disc)
 
 @numba.njit(cache=True, inline="always")
 def _cast_robot(
-    pos, heading, obs_c, obs_r, body_r, w, i, angle_min, inc, n_beams, range_max, out
+    pos, heading, obs_c, obs_r, body_r, w, i, angle_min, inc, n_beams, range_max, beams, out
 ):  # pragma: no cover - jit
     """True ranges of robot ``i`` of world ``w`` into ``out[w, i]``: only the beams inside the
-    angular span of each disc in range are cast. Returns the first and last beam cast
-    ((n_beams, -1) if none): every beam outside them reads +inf."""
+    angular span of each disc in range are cast, each beam's direction its robot-frame one
+    (``beams`` (2, n_beams), cos and sin) turned by the heading. Returns the first and last beam
+    cast ((n_beams, -1) if none): every beam outside them reads +inf."""
     n_robots = heading.shape[1]
     n_obs = obs_r.shape[1]
     two_pi = 2.0 * math.pi
     ox, oy, h = pos[w, i, 0], pos[w, i, 1], heading[w, i]
+    ch, sh = math.cos(h), math.sin(h)
     for b in range(n_beams):
         out[w, i, b] = math.inf
     first, last = n_beams, -1
@@ -82,7 +84,7 @@ def _cast_robot(
             first, last = 0, n_beams - 1
             continue
         half = math.asin(r / dist)  # angular half-width of the disc
-        lo = (atan2_jit(dy, dx) - h - half - angle_min) % two_pi
+        lo = mod_two_pi(atan2_jit(dy, dx) - h - half - angle_min)
         hi = lo + 2.0 * half
         for shift in (0.0, two_pi):
             b0 = max(0, int(math.ceil((lo - shift) / inc)))
@@ -90,8 +92,8 @@ def _cast_robot(
             if b0 <= b1:
                 first, last = min(first, b0), max(last, b1)
             for b in range(b0, b1 + 1):
-                a = h + (angle_min + inc * b)
-                t = _ray_disc_jit(ox, oy, math.cos(a), math.sin(a), cx, cy, r)
+                cb, sb = beams[0, b], beams[1, b]
+                t = _ray_disc_jit(ox, oy, ch * cb - sh * sb, sh * cb + ch * sb, cx, cy, r)
                 if t < out[w, i, b] and t < range_max:
                     out[w, i, b] = t
     return first, last
@@ -99,7 +101,7 @@ def _cast_robot(
 
 @numba.njit(parallel=True, cache=True)
 def _cast_kernel(
-    pos, heading, obs_c, obs_r, body_r, angle_min, inc, n_beams, range_max, out
+    pos, heading, obs_c, obs_r, body_r, angle_min, inc, n_beams, range_max, beams, out
 ):  # pragma: no cover - jit
     n_worlds, n_robots = heading.shape
     for agent in numba.prange(n_worlds * n_robots):
@@ -115,6 +117,7 @@ def _cast_kernel(
             inc,
             n_beams,
             range_max,
+            beams,
             out,
         )
 
@@ -130,6 +133,7 @@ def _scan_kernel(
     inc,
     n_beams,
     range_max,
+    beams,
     noise_std,
     range_min,
     pool,
@@ -143,7 +147,19 @@ def _scan_kernel(
         k = cursor[w]
         for i in range(n_robots):
             first, last = _cast_robot(
-                pos, heading, obs_c, obs_r, body_r, w, i, angle_min, inc, n_beams, range_max, out
+                pos,
+                heading,
+                obs_c,
+                obs_r,
+                body_r,
+                w,
+                i,
+                angle_min,
+                inc,
+                n_beams,
+                range_max,
+                beams,
+                out,
             )
             for b in range(first, last + 1):  # the rest read +inf: no returns, no draws
                 t = out[w, i, b]
@@ -177,6 +193,7 @@ def _scene(
         geom.angle_increment_rad,
         geom.n_beams,
         geom.range_max_m,
+        geom.directions,
     )
 
 

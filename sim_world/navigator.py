@@ -12,7 +12,17 @@ from typing import Callable, Iterable, Sequence
 
 import numpy as np
 
-from sim_world.dynamics import ALPHA, OMEGA, V, X, Y, atan2_array, unicycle_step, wrap_angle
+from sim_world.dynamics import (
+    ALPHA,
+    OMEGA,
+    V,
+    X,
+    Y,
+    atan2_array,
+    distance,
+    unicycle_step,
+    wrap_angle,
+)
 from sim_world.params import WorldParams
 from sim_world.scenario import next_goal
 
@@ -37,7 +47,7 @@ def navigator_step(state: np.ndarray, goal_m: np.ndarray, params: WorldParams) -
 
 def goal_reached(state: np.ndarray, goal_m: np.ndarray, params: WorldParams) -> np.ndarray:
     """(W,) bool: the navigator is within the goal tolerance."""
-    return np.hypot(*(goal_m - state[:, [X, Y]]).T) <= params.nav_goal_tolerance_m
+    return distance(*(goal_m - state[:, [X, Y]]).T) <= params.nav_goal_tolerance_m
 
 
 class Navigators:

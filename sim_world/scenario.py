@@ -6,6 +6,7 @@ import math
 
 import numpy as np
 
+from sim_world.dynamics import distance
 from sim_world.params import WorldParams
 
 
@@ -20,7 +21,7 @@ MAX_TRIES = 20_000  # rejection draws before a placement is declared impossible 
 
 def _clear_of(centre: np.ndarray, radius: float, points: np.ndarray, clearance_m: float) -> bool:
     """True if the disc's surface is at least ``clearance_m`` from every point (K, 2)."""
-    return bool(np.all(np.hypot(*(points - centre).T) - radius >= clearance_m))
+    return bool(np.all(distance(*(points - centre).T) - radius >= clearance_m))
 
 
 def sample_obstacles(

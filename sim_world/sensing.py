@@ -10,7 +10,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from sim_world.dynamics import atan2_array, wrap_angle
+from sim_world.dynamics import atan2_array, distance, wrap_angle
 
 
 @dataclass
@@ -41,7 +41,7 @@ def relative_geometry(agent_pos_m: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Pairwise distance and world bearing (``atan2_array``) from agent a to agent b:
     (W, N, N) each."""
     diff = agent_pos_m[:, None, :, :] - agent_pos_m[:, :, None, :]  # (W, N, N, 2): b - a
-    return np.hypot(diff[..., 0], diff[..., 1]), atan2_array(diff[..., 1], diff[..., 0])
+    return distance(diff[..., 0], diff[..., 1]), atan2_array(diff[..., 1], diff[..., 0])
 
 
 def measure_agents(

@@ -8,6 +8,7 @@ import numpy as np
 
 from sim_world.atan2 import atan2
 from sim_world.dynamics import atan2_array
+from sim_world.kernels import atan2_jit
 
 
 def _arguments(n: int) -> tuple[np.ndarray, np.ndarray]:
@@ -40,7 +41,7 @@ def test_special_cases_are_ieee_754s():
 
 
 def test_jitted_is_bit_for_bit_the_python_function():
-    jitted = numba.njit(atan2)
+    jitted = atan2_jit
 
     @numba.njit
     def over(y, x, out):
