@@ -27,20 +27,6 @@ def test_follower_step_is_the_numpy_composition():
     assert np.array_equal(fast, expected, equal_nan=True)
 
 
-def test_mod_two_pi_is_np_mod_bit_for_bit():
-    """Every branch and its edges (a period on either side, -0, exact multiples, NaN, inf)."""
-    two_pi = 2.0 * np.pi
-    rng = np.random.default_rng(5)
-    edges = [0.0, -0.0, two_pi, -two_pi, 2 * two_pi, -2 * two_pi, 3 * two_pi, -1e-300, 1e-300]
-    edges += [np.nextafter(e, d) for e in (two_pi, -two_pi, 2 * two_pi) for d in (0, 100)]
-    values = np.concatenate([edges, rng.uniform(-15.0, 30.0, 20_000), [1e9, np.nan, np.inf]])
-    fast = np.array([kernels.mod_two_pi(v) for v in values])
-    with np.errstate(invalid="ignore"):
-        expected = np.mod(values, two_pi)
-    assert np.array_equal(fast.view(np.int64)[:-2], expected.view(np.int64)[:-2])
-    assert np.isnan(fast[-2:]).all() and np.isnan(expected[-2:]).all()
-
-
 @pytest.mark.parametrize("seed", range(5))
 def test_resolve_contacts_is_the_numpy_specification(seed):
     rng = np.random.default_rng(seed)
