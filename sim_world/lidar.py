@@ -46,6 +46,9 @@ def _ray_disc(ox: float, oy: float, ux: float, uy: float, cx: float, cy: float, 
 
 
 _ray_disc_jit = numba.njit(cache=True, inline="always")(_ray_disc)
+# squared distance over squared reach beyond which a disc is out of range whatever the
+# roundings (they are ~1e-16 relative): the exact test then needs no square root
+_OUT_OF_REACH = 1.0 + 1e-9
 
 
 @numba.njit(cache=True, inline="always")
@@ -60,7 +63,7 @@ def _cast_robot(
     n_obs = obs_r.shape[1]
     two_pi = 2.0 * math.pi
     ox, oy, h = pos[w, i, 0], pos[w, i, 1], heading[w, i]
-    ch, sh = math.cos(h), math.sin(h)
+    ch = sh = math.nan  # the heading's cos and sin, taken when a first beam is cast
     for b in range(n_beams):
         out[w, i, b] = math.inf
     first, last = n_beams, -1
@@ -75,7 +78,11 @@ def _cast_robot(
         if r <= 0.0:
             continue
         dx, dy = cx - ox, cy - oy
-        dist = math.sqrt(dx * dx + dy * dy)
+        squared = dx * dx + dy * dy
+        reach = range_max + r
+        if squared > _OUT_OF_REACH * (reach * reach):  # surely dist - r >= range_max: no sqrt
+            continue
+        dist = math.sqrt(squared)
         if dist - r >= range_max:
             continue
         if dist <= r:
@@ -91,6 +98,8 @@ def _cast_robot(
             b1 = min(n_beams - 1, int(math.floor((hi - shift) / inc)))
             if b0 <= b1:
                 first, last = min(first, b0), max(last, b1)
+                if ch != ch:
+                    ch, sh = math.cos(h), math.sin(h)
             for b in range(b0, b1 + 1):
                 cb, sb = beams[0, b], beams[1, b]
                 t = _ray_disc_jit(ox, oy, ch * cb - sh * sb, sh * cb + ch * sb, cx, cy, r)
