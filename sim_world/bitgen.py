@@ -90,21 +90,22 @@ def standard_normal(bitgen):  # pragma: no cover - jit
     fn_double, state, fn_uint64 = bitgen[0], bitgen[1], bitgen[2]
     while True:
         r = _next_uint64(fn_uint64, state)
-        idx = r & 0xFF
-        r >>= 8
-        sign = r & 0x1
-        rabs = (r >> 1) & 0x000FFFFFFFFFFFFF
-        x = rabs * wi_double[idx]
-        if sign & 0x1:
+        idx = np.intp(r & np.uint64(0xFF))
+        magnitude = (r >> np.uint64(9)) & np.uint64(0x000FFFFFFFFFFFFF)  # 52 bits
+        # converted through int64, exact for 52 bits as numpy's unsigned conversion, and one
+        # instruction where the unsigned one is a dozen
+        x = np.int64(magnitude) * wi_double[idx]
+        if (r >> np.uint64(8)) & np.uint64(1):
             x = -x
-        if rabs < ki_double[idx]:
+        if magnitude < ki_double[idx]:
             return x
         if idx == 0:
             while True:  # the tail beyond r, 1 - U so that log never sees 0
                 xx = -ziggurat_nor_inv_r * math.log1p(-_next_double(fn_double, state))
                 yy = -math.log1p(-_next_double(fn_double, state))
                 if yy + yy > xx * xx:
-                    return -(ziggurat_nor_r + xx) if (rabs >> 8) & 0x1 else ziggurat_nor_r + xx
+                    tail = ziggurat_nor_r + xx
+                    return -tail if (magnitude >> np.uint64(8)) & np.uint64(1) else tail
         elif (fi_double[idx - 1] - fi_double[idx]) * _next_double(fn_double, state) + fi_double[
             idx
         ] < math.exp(-0.5 * x * x):
