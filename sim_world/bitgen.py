@@ -82,12 +82,13 @@ def uniform(bitgen, low, high):  # pragma: no cover - jit
     return low + (high - low) * _next_double(bitgen[0], bitgen[1])
 
 
-@numba.njit(cache=True)
-def standard_normal(bitgen):  # pragma: no cover - jit
-    """``Generator.standard_normal()``: numpy's ziggurat step for step (a 52-bit magnitude, a
-    sign bit and a layer index from one ``next_uint64``; the rare wedge and tail cases from
-    ``next_double``), so the same draws, in the same order, from the same stream."""
-    fn_double, state, fn_uint64 = bitgen[0], bitgen[1], bitgen[2]
+@numba.njit(cache=True, inline="always")
+def standard_normal(fn_double, state, fn_uint64):  # pragma: no cover - jit
+    """``Generator.standard_normal()`` of the generator whose ``addresses`` row is
+    (``fn_double``, ``state``, ``fn_uint64``): numpy's ziggurat step for step (a 52-bit
+    magnitude, a sign bit and a layer index from one ``next_uint64``; the rare wedge and tail
+    cases from ``next_double``), so the same draws, in the same order, from the same stream.
+    The addresses come as scalars: a row of the array per draw would cost a reference count."""
     while True:
         r = _next_uint64(fn_uint64, state)
         idx = np.intp(r & np.uint64(0xFF))
@@ -116,8 +117,9 @@ def standard_normal(bitgen):  # pragma: no cover - jit
 def _fill_rows(bitgens, rows, worlds):  # pragma: no cover - jit
     for k in numba.prange(worlds.size):
         w = worlds[k]
+        fn_double, state, fn_uint64 = bitgens[w, 0], bitgens[w, 1], bitgens[w, 2]
         for j in range(rows.shape[1]):
-            rows[w, j] = standard_normal(bitgens[w])
+            rows[w, j] = standard_normal(fn_double, state, fn_uint64)
 
 
 def fill_normal(bitgens: np.ndarray, rows: np.ndarray, worlds: np.ndarray) -> None:
