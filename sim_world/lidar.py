@@ -14,6 +14,7 @@ import math
 import numba
 import numpy as np
 
+from sim_world import bitgen
 from sim_world.beams import BeamGeometry
 from sim_world.jit_cache import drop_stale_caches
 from sim_world.kernels import atan2_jit, mod_two_pi
@@ -145,15 +146,15 @@ def _scan_kernel(
     beams,
     noise_std,
     range_min,
-    pool,
-    cursor,
+    bitgens,
     out,
 ):  # pragma: no cover - jit
-    """Cast, then ``finalize_returns`` drawing one pool entry per return in robot-then-beam
-    order, then round to float32 as a LaserScan carries ranges: one pass per world."""
+    """Cast, then ``finalize_returns`` drawing one standard normal per return in robot-then-
+    beam order from the world's stream (``bitgens`` (W, 3), addresses), then round to float32
+    as a LaserScan carries ranges: one pass per world."""
     n_worlds, n_robots = heading.shape
     for w in numba.prange(n_worlds):
-        k = cursor[w]
+        fn_double, state, fn_uint64 = bitgens[w, 0], bitgens[w, 1], bitgens[w, 2]
         for i in range(n_robots):
             first, last = _cast_robot(
                 pos,
@@ -174,12 +175,11 @@ def _scan_kernel(
                 t = out[w, i, b]
                 if t < range_max:
                     if noise_std > 0.0:  # else no draw: max(t + 0 x draw, range_min) is this
-                        t = max(t + noise_std * pool[w, k], range_min)
-                        k += 1
+                        draw = bitgen.standard_normal(fn_double, state, fn_uint64)
+                        t = max(t + noise_std * draw, range_min)
                     else:
                         t = max(t, range_min)
                 out[w, i, b] = np.float32(t) if t < range_max else math.inf
-        cursor[w] = k
 
 
 def _scene(
@@ -214,22 +214,19 @@ def scan(
     body_radius_m: float,
     geom: BeamGeometry,
     noise_std_m: float,
-    pool,
+    bitgens: np.ndarray,
 ) -> np.ndarray:
     """Noisy readings (W, R, n_beams), ``+inf`` = no return, in one pass: ``cast``, then
-    ``finalize_returns`` with noise drawn only for returns from a ``noise.NormalPool`` (each
-    world's next entries, in robot-then-beam order), rounded to float32 as a LaserScan carries
-    them, so offline and ROS runs read the same numbers. Arguments as for ``cast``."""
-    n_robots = heading_rad.shape[1]
-    if noise_std_m > 0.0:
-        pool.reserve(n_robots * geom.n_beams)
+    ``finalize_returns`` with noise drawn only for returns, from each world's stream in
+    robot-then-beam order (``bitgens`` (W, 3): ``noise.Streams.bits``), rounded to float32 as a
+    LaserScan carries them, so offline and ROS runs read the same numbers. Arguments as for
+    ``cast``."""
     out = np.empty((*heading_rad.shape, geom.n_beams))
     _scan_kernel(
         *_scene(pos_m, heading_rad, obs_centre_m, obs_radius_m, body_radius_m, geom),
         float(noise_std_m),
         geom.range_min_m,
-        pool.buffer,
-        pool.cursor,
+        bitgens,
         out,
     )
     return out

@@ -1,10 +1,11 @@
-"""The world's Gaussian noise: per-world blocks and pools of standard normal draws.
+"""The world's Gaussian noise: per-world blocks of standard normal draws, and streams that
+kernels draw from directly.
 
 Each world draws from its own ``Generator`` (``rng.world_generators``), in order, so its noise
-is a function of its seed and history alone, whatever batch it runs in. The blocks and pools
-are filled by a jitted kernel (``bitgen.fill_normal``) that runs numpy's own ziggurat on each
-world's stream, the worlds over numba's threads: the draws numpy's ``standard_normal`` would
-give, at a fraction of its per-call cost.
+is a function of its seed and history alone, whatever batch it runs in. The draws are numpy's
+own ziggurat run on each world's stream in jitted code (``bitgen.standard_normal``; blocks are
+filled by ``bitgen.fill_normal``, the worlds over numba's threads): the numbers numpy's
+``standard_normal`` would give, at a fraction of its per-call cost.
 """
 
 from __future__ import annotations
@@ -85,30 +86,17 @@ class Zeros:
         return self._zeros
 
 
-class NormalPool(_Streams):
-    """Per-world pools of standard normal draws consumed a variable number at a time.
+class Streams(_Streams):
+    """Per-world streams drawn from inside a kernel, a variable number at a time (the lidar's:
+    one draw per return, so how many a world takes per step depends on what it sees). Each
+    world's draws come in order from its own stream, which keeps its noise a function of its
+    own seed and history alone; ``bits`` (W, 3) are the kernel's handles."""
 
-    The lidar adds noise to returns only, so how many draws a world uses per step depends
-    on what it sees; each world consumes its own pool in order, which keeps every world's
-    noise a function of its own seed and history alone. ``buffer`` (W, size) and
-    ``cursor`` (W,) are handed to the numba kernel, which advances ``cursor``.
-    """
-
-    def __init__(self, generators: list[np.random.Generator], size: int = 8192) -> None:
-        super().__init__(generators)
-        self.buffer = np.empty((len(generators), size))  # (W, size)
-        self.cursor = np.full(len(generators), size, dtype=np.int64)  # (W,) next unused draw
+    @property
+    def bits(self) -> np.ndarray:
+        """(W, 3) ``bitgen.addresses`` of the worlds' generators."""
+        return self._bits
 
     def reseed(self, world: int, generator: np.random.Generator) -> None:
-        """Give ``world`` a new stream; its pool is refilled from it at the next ``reserve``."""
+        """Give ``world`` a new stream: its next draw is the new stream's first."""
         self._set(world, generator)
-        self.cursor[world] = self.buffer.shape[1]
-
-    def reserve(self, n: int) -> None:
-        """Make sure every world has at least ``n`` unused draws (refilling the whole pool)."""
-        size = self.buffer.shape[1]
-        if n > size:
-            raise ValueError(f"cannot reserve {n} draws from a pool of {size}")
-        low = np.flatnonzero(size - self.cursor < n)
-        fill_normal(self._bits, self.buffer, low)
-        self.cursor[low] = 0

@@ -25,7 +25,7 @@ from sim_world.kernels import (
     respawn_obstacles,
 )
 from sim_world.navigator import Navigators
-from sim_world.noise import BlockNormal, NormalPool, Zeros
+from sim_world.noise import BlockNormal, Streams, Zeros
 from sim_world.params import WorldParams
 from sim_world.rng import world_generators
 from sim_world.sensing import Measurements
@@ -57,7 +57,7 @@ class World:
         self.navigators = Navigators(p, [g["navigator"] for g in gens])
         self._navigator_bits = addresses(self.navigators.generators)  # (W, 3) for its kernel
         self._process = block_normal(gens, "process", (F, 5), np.any(self._noise_std > 0))
-        self._lidar = NormalPool([g["lidar"] for g in gens])
+        self._lidar = Streams([g["lidar"] for g in gens])
         self._sensing = block_normal(
             gens,
             "sensing",
@@ -214,7 +214,7 @@ class World:
             self.params.body_radius_m,
             self.geom,
             self.params.lidar_noise_std_m,
-            self._lidar,
+            self._lidar.bits,
         )
 
     def measure(self) -> Measurements:

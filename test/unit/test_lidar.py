@@ -84,20 +84,19 @@ def test_returns_beyond_range_become_no_return():
     )
 
 
-def test_scan_is_cast_then_finalize_returns_with_pooled_noise_in_float32():
+def test_scan_is_cast_then_finalize_returns_with_each_worlds_draws_in_float32():
     from sim_world.lidar import scan
-    from sim_world.noise import NormalPool
+    from sim_world.noise import Streams
 
     world = random_world(np.random.default_rng(3))
     true = cast(*world, 0.0707, GEOM)
-    pool = NormalPool([np.random.default_rng(s) for s in range(true.shape[0])], size=4096)
-    pool.reserve(1)
-    draws = pool.buffer.copy()
-    noisy = scan(*world, 0.0707, GEOM, 0.2, pool)
+    streams = Streams([np.random.default_rng(s) for s in range(true.shape[0])])
+    noisy = scan(*world, 0.0707, GEOM, 0.2, streams.bits)
     noise = np.zeros_like(true)
     for w in range(true.shape[0]):
         hits = true[w] < GEOM.range_max_m  # one draw per return, robot then beam order
-        noise[w][hits] = 0.2 * draws[w, : hits.sum()]
-        assert pool.cursor[w] == hits.sum()
+        reference = np.random.default_rng(w)
+        noise[w][hits] = 0.2 * reference.standard_normal(hits.sum())
+        assert streams._gens[w].random() == reference.random()  # no draw more or less
     expected = finalize_returns(true, noise, GEOM).astype(np.float32).astype(np.float64)
     assert np.array_equal(noisy, expected)  # bit for bit, +inf included

@@ -5,7 +5,7 @@ import pickle
 import numpy as np
 
 from sim_world.bitgen import addresses, fill_normal
-from sim_world.noise import BlockNormal, NormalPool
+from sim_world.noise import BlockNormal, Streams
 
 
 def test_fill_normal_draws_what_standard_normal_draws():
@@ -38,9 +38,9 @@ def test_a_pickled_block_draws_on_from_its_own_generators():
         assert np.array_equal(copy.draw(), block.draw())
 
 
-def test_a_reseeded_pool_world_draws_its_new_stream():
-    pool = NormalPool([np.random.default_rng(s) for s in range(2)], size=16)
-    pool.reserve(16)
-    pool.reseed(1, np.random.default_rng(9))
-    pool.reserve(1)
-    assert np.array_equal(pool.buffer[1], np.random.default_rng(9).standard_normal(16))
+def test_a_reseeded_stream_draws_from_its_new_generator():
+    streams = Streams([np.random.default_rng(s) for s in range(2)])
+    streams.reseed(1, np.random.default_rng(9))
+    rows = np.empty((2, 16))
+    fill_normal(streams.bits, rows, np.array([1]))
+    assert np.array_equal(rows[1], np.random.default_rng(9).standard_normal(16))
