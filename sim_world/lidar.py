@@ -53,13 +53,13 @@ _OUT_OF_REACH = 1.0 + 1e-9
 
 
 @numba.njit(cache=True, inline="always")
-def _cast_robot(
-    pos, heading, obs_c, obs_r, body_r, w, i, angle_min, inc, n_beams, range_max, beams, out
-):  # pragma: no cover - jit
+def _cast_robot(scene, w, i, out):  # pragma: no cover - jit
     """True ranges of robot ``i`` of world ``w`` into ``out[w, i]``: only the beams inside the
     angular span of each disc in range are cast, each beam's direction its robot-frame one
-    (``beams`` (2, n_beams), cos and sin) turned by the heading. Returns the first and last beam
-    cast ((n_beams, -1) if none): every beam outside them reads +inf."""
+    (``beams`` (2, n_beams), cos and sin) turned by the heading. ``scene``: ``_scene``'s tuple.
+    Returns the first and last beam cast ((n_beams, -1) if none): every beam outside them reads
+    +inf."""
+    pos, heading, obs_c, obs_r, body_r, angle_min, inc, n_beams, range_max, beams = scene
     n_robots = heading.shape[1]
     n_obs = obs_r.shape[1]
     two_pi = 2.0 * math.pi
@@ -110,67 +110,23 @@ def _cast_robot(
 
 
 @numba.njit(parallel=True, cache=True)
-def _cast_kernel(
-    pos, heading, obs_c, obs_r, body_r, angle_min, inc, n_beams, range_max, beams, out
-):  # pragma: no cover - jit
-    n_worlds, n_robots = heading.shape
+def _cast_kernel(scene, out):  # pragma: no cover - jit
+    n_worlds, n_robots = scene[1].shape
     for agent in numba.prange(n_worlds * n_robots):
-        _cast_robot(
-            pos,
-            heading,
-            obs_c,
-            obs_r,
-            body_r,
-            agent // n_robots,
-            agent % n_robots,
-            angle_min,
-            inc,
-            n_beams,
-            range_max,
-            beams,
-            out,
-        )
+        _cast_robot(scene, agent // n_robots, agent % n_robots, out)
 
 
 @numba.njit(parallel=True, cache=True)
-def _scan_kernel(
-    pos,
-    heading,
-    obs_c,
-    obs_r,
-    body_r,
-    angle_min,
-    inc,
-    n_beams,
-    range_max,
-    beams,
-    noise_std,
-    range_min,
-    bitgens,
-    out,
-):  # pragma: no cover - jit
+def _scan_kernel(scene, noise_std, range_min, bitgens, out):  # pragma: no cover - jit
     """Cast, then ``finalize_returns`` drawing one standard normal per return in robot-then-
     beam order from the world's stream (``bitgens`` (W, 3), addresses), then round to float32
     as a LaserScan carries ranges: one pass per world."""
-    n_worlds, n_robots = heading.shape
+    n_worlds, n_robots = scene[1].shape
+    range_max = scene[8]
     for w in numba.prange(n_worlds):
         fn_double, state, fn_uint64 = bitgens[w, 0], bitgens[w, 1], bitgens[w, 2]
         for i in range(n_robots):
-            first, last = _cast_robot(
-                pos,
-                heading,
-                obs_c,
-                obs_r,
-                body_r,
-                w,
-                i,
-                angle_min,
-                inc,
-                n_beams,
-                range_max,
-                beams,
-                out,
-            )
+            first, last = _cast_robot(scene, w, i, out)
             for b in range(first, last + 1):  # the rest read +inf: no returns, no draws
                 t = out[w, i, b]
                 if t < range_max:
@@ -190,8 +146,9 @@ def _scene(
     body_radius_m: float,
     geom: BeamGeometry,
 ) -> tuple:
-    """The kernels' leading arguments (those of ``_cast_robot`` but the robot and ``out``), as
-    contiguous float64 arrays and floats."""
+    """The kernels' scene: (positions, headings, obstacle centres, obstacle radii, body radius,
+    angle_min, increment, n_beams, range_max, beam directions), contiguous float64 arrays and
+    floats."""
     return (
         np.asarray(pos_m, dtype=np.float64),
         np.asarray(heading_rad, dtype=np.float64),
@@ -223,7 +180,7 @@ def scan(
     ``cast``."""
     out = np.empty((*heading_rad.shape, geom.n_beams))
     _scan_kernel(
-        *_scene(pos_m, heading_rad, obs_centre_m, obs_radius_m, body_radius_m, geom),
+        _scene(pos_m, heading_rad, obs_centre_m, obs_radius_m, body_radius_m, geom),
         float(noise_std_m),
         geom.range_min_m,
         bitgens,
@@ -246,7 +203,7 @@ def cast(
     ``obs_radius_m`` (W, O) with radius 0 for an absent obstacle. Returns (W, R, n_beams).
     """
     out = np.empty((*heading_rad.shape, geom.n_beams))
-    _cast_kernel(*_scene(pos_m, heading_rad, obs_centre_m, obs_radius_m, body_radius_m, geom), out)
+    _cast_kernel(_scene(pos_m, heading_rad, obs_centre_m, obs_radius_m, body_radius_m, geom), out)
     return out
 
 
