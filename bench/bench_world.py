@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import time
 from pathlib import Path
 
@@ -22,6 +23,17 @@ from sim_world.world import World
 
 SIZES = (1, 64, 512, 4096)
 PARAMS = WorldParams(obstacles_min=5, obstacles_max=5)
+
+
+def duration(text: str) -> float:
+    """An argparse type: a length of time in seconds, finite and more than 0."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"a time in seconds is needed, got '{text}'") from None
+    if not 0.0 < value < math.inf:
+        raise argparse.ArgumentTypeError(f"more than 0 s (and finite) is needed, got {value}")
+    return value
 
 
 def bench(n_worlds: int, seconds: float) -> float:
@@ -77,18 +89,15 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--json", help="write the figures to this file")
     parser.add_argument(
-        "--seconds", type=float, default=3.0, help="time per batch size (default 3 s)"
+        "--seconds", type=duration, default=3.0, help="time per batch size (default 3 s)"
     )
     parser.add_argument(
         "--worlds", type=int, nargs="+", default=SIZES, help="batch sizes (default 1 64 512 4096)"
     )
     parser.add_argument("--no-vmas", action="store_true", help="skip VMAS even if installed")
     args = parser.parse_args()
-    if min(args.worlds) < 1 or args.seconds <= 0:
-        parser.error(
-            f"--worlds need at least 1 world each and --seconds more than 0, got "
-            f"{args.worlds} and {args.seconds}"
-        )
+    if min(args.worlds) < 1:
+        parser.error(f"--worlds need at least 1 world each, got {args.worlds}")
     if args.json and not Path(args.json).resolve().parent.is_dir():
         parser.error(f"--json {args.json}: no directory {Path(args.json).resolve().parent}")
     with_vmas = vmas_installed() and not args.no_vmas

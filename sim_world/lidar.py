@@ -25,9 +25,12 @@ drop_stale_caches(__file__)
 def finalize_returns(
     true_ranges_m: np.ndarray, noise_m: np.ndarray, geom: BeamGeometry
 ) -> np.ndarray:
-    """Noisy readings from true ranges: add noise to returns, clip below ``range_min``, and turn a
-    reading at or past ``range_max`` into no return (``+inf``). Shapes broadcast."""
+    """Noisy readings from true ranges: add noise to returns, clip below ``range_min``, round to
+    float32 as a LaserScan carries ranges, and turn a reading at or past ``range_max`` into no
+    return (``+inf``; the rounded reading is compared, so none reads ``range_max`` itself).
+    Shapes broadcast; float64 out."""
     noisy = np.maximum(true_ranges_m + noise_m, geom.range_min_m)
+    noisy = noisy.astype(np.float32).astype(np.float64)
     return np.where(noisy < geom.range_max_m, noisy, np.inf)
 
 
@@ -118,9 +121,9 @@ def _cast_kernel(scene, out):  # pragma: no cover - jit
 
 @numba.njit(parallel=True, cache=True)
 def _scan_kernel(scene, noise_std, range_min, bitgens, out):  # pragma: no cover - jit
-    """Cast, then ``finalize_returns`` drawing one standard normal per return in robot-then-
-    beam order from the world's stream (``bitgens`` (W, 3), addresses), then round to float32
-    as a LaserScan carries ranges: one pass per world."""
+    """Cast, then ``finalize_returns`` (float32 rounding included) drawing one standard normal
+    per return in robot-then-beam order from the world's stream (``bitgens`` (W, 3),
+    addresses): one pass per world."""
     n_worlds, n_robots = scene[1].shape
     range_max = scene[8]
     for w in numba.prange(n_worlds):
@@ -135,7 +138,8 @@ def _scan_kernel(scene, noise_std, range_min, bitgens, out):  # pragma: no cover
                         t = max(t + noise_std * draw, range_min)
                     else:
                         t = max(t, range_min)
-                out[w, i, b] = np.float32(t) if t < range_max else math.inf
+                t = np.float64(np.float32(t))  # a LaserScan's float32, then compared
+                out[w, i, b] = t if t < range_max else math.inf
 
 
 def _scene(

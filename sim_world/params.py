@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import numbers
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Mapping, TypeVar
@@ -161,6 +162,10 @@ class WorldParams:
             value = getattr(self, f.name)
             if s is None or isinstance(value, tuple):
                 continue
+            if type(f.default) is int and (
+                isinstance(value, bool) or not isinstance(value, numbers.Integral)
+            ):
+                raise ValueError(f"parameter {f.name}={value!r} must be an integer")
             if not s.allows(value):
                 raise ValueError(f"parameter {f.name}={value} is outside [{s.min}, {s.max}]")
         if self.slot_angles_deg and len(self.slot_angles_deg) != self.n_followers:

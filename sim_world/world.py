@@ -40,12 +40,25 @@ def block_normal(
     return Zeros(len(gens), shape)
 
 
+def checked_seeds(seeds: object) -> list[int]:
+    """``seeds`` as a list of ints, or a one-line ValueError: world seeds are non-negative
+    integers (numpy's SeedSequence takes no other)."""
+    if isinstance(seeds, (str, bytes)) or not isinstance(seeds, Iterable):
+        raise ValueError(f"seeds must be a sequence of integers, got {seeds!r}")
+    seeds = list(seeds)
+    if not all(isinstance(s, (int, np.integer)) and not isinstance(s, bool) for s in seeds):
+        raise ValueError(f"seeds must be non-negative integers, got {seeds}")
+    if any(s < 0 for s in seeds):
+        raise ValueError(f"seeds must be non-negative integers, got {seeds}")
+    return [int(s) for s in seeds]
+
+
 class World:
     """Batched world state; every random draw of world ``w`` comes from ``seeds[w]``."""
 
     def __init__(self, params: WorldParams, seeds: Sequence[int]) -> None:
         p = self.params = params
-        self.seeds = [int(s) for s in seeds]
+        self.seeds = checked_seeds(seeds)
         W = self.n_worlds = len(self.seeds)
         F = self.n_followers = params.n_followers
         self.geom = BeamGeometry.from_params(params)
@@ -97,6 +110,8 @@ class World:
         """Start ``worlds`` afresh, each from its seed (or from ``seeds``, one per world, which
         become theirs), while the others run on: afterwards world ``w`` draws exactly what a
         new ``World`` of seed ``seeds[w]`` would."""
+        if not isinstance(worlds, Iterable):
+            raise ValueError(f"worlds must be a sequence of indices, got {worlds!r}")
         given = np.asarray(list(worlds))
         if given.size and given.dtype.kind not in "iu":
             raise ValueError(
@@ -109,10 +124,9 @@ class World:
         if len(set(worlds)) != len(worlds):
             raise ValueError(f"a world is named twice in {worlds}")
         if seeds is not None:
+            seeds = checked_seeds(seeds)
             if len(seeds) != len(worlds):
                 raise ValueError(f"{len(worlds)} worlds to reset but {len(seeds)} seeds")
-            if not all(isinstance(s, (int, np.integer)) and s >= 0 for s in seeds):
-                raise ValueError(f"seeds must be non-negative integers, got {list(seeds)}")
             for w, s in zip(worlds, seeds):
                 self.seeds[w] = int(s)
         gens = [world_generators(self.seeds[w]) for w in worlds]
@@ -172,6 +186,11 @@ class World:
         if nav_state is None:
             nav_state = self.navigators.step(
                 partial(navigator_advance, bitgens=self._navigator_bits)
+            )
+        elif np.shape(nav_state) != (self.n_worlds, 5):
+            raise ValueError(
+                f"nav_state must be (W, 5) = ({self.n_worlds}, 5) [x, y, v, alpha, omega], "
+                f"got {np.shape(nav_state)}"
             )
         self.nav_state = np.array(nav_state, dtype=np.float64)
         self.obstacle_contact, self.pair_contact = resolve_contacts(

@@ -84,7 +84,22 @@ def test_returns_beyond_range_become_no_return():
     )
 
 
-def test_scan_is_cast_then_finalize_returns_with_each_worlds_draws_in_float32():
+def test_no_reading_is_range_max_once_rounded_to_float32():
+    """A true range within float32's rounding of range_max reads no return, not range_max."""
+    from sim_world.lidar import scan
+    from sim_world.noise import Streams
+
+    edge = GEOM.range_max_m - 3e-8  # rounds to range_max in float32
+    assert np.float32(edge) == GEOM.range_max_m
+    pos, heading = np.zeros((1, 1, 2)), np.zeros((1, 1))
+    centres, radii = np.array([[[edge + 0.3, 0.0]]]), np.array([[0.3]])
+    streams = Streams([np.random.default_rng(0)])
+    reading = scan(pos, heading, centres, radii, 0.0, GEOM, 0.0, streams.bits)[0, 0, 60]
+    assert np.isinf(reading)
+    assert np.isinf(finalize_returns(np.array([edge]), np.zeros(1), GEOM)[0])
+
+
+def test_scan_is_cast_then_finalize_returns_with_each_worlds_draws():
     from sim_world.lidar import scan
     from sim_world.noise import Streams
 
@@ -98,5 +113,5 @@ def test_scan_is_cast_then_finalize_returns_with_each_worlds_draws_in_float32():
         reference = np.random.default_rng(w)
         noise[w][hits] = 0.2 * reference.standard_normal(hits.sum())
         assert streams._gens[w].random() == reference.random()  # no draw more or less
-    expected = finalize_returns(true, noise, GEOM).astype(np.float32).astype(np.float64)
+    expected = finalize_returns(true, noise, GEOM)
     assert np.array_equal(noisy, expected)  # bit for bit, +inf included
