@@ -46,9 +46,9 @@ def checked_seeds(seeds: object) -> list[int]:
     if isinstance(seeds, (str, bytes)) or not isinstance(seeds, Iterable):
         raise ValueError(f"seeds must be a sequence of integers, got {seeds!r}")
     seeds = list(seeds)
-    if not all(isinstance(s, (int, np.integer)) and not isinstance(s, bool) for s in seeds):
-        raise ValueError(f"seeds must be non-negative integers, got {seeds}")
-    if any(s < 0 for s in seeds):
+    if not all(
+        isinstance(s, (int, np.integer)) and not isinstance(s, bool) and s >= 0 for s in seeds
+    ):
         raise ValueError(f"seeds must be non-negative integers, got {seeds}")
     return [int(s) for s in seeds]
 

@@ -202,3 +202,23 @@ def test_step_refuses_inputs_of_the_wrong_shape():
     for shape in [(1, P.n_followers, 2), (3, P.n_followers, 3), (P.n_followers, 2)]:
         with pytest.raises(ValueError, match=r"accel must be \(W, F, 2\) = \(3, 4, 2\)"):
             world.step(np.zeros(shape))
+
+
+@pytest.mark.parametrize(
+    "make, message",
+    [
+        (lambda: World(P, [1.5]), "seeds must be non-negative integers"),
+        (lambda: World(P, [-1]), "seeds must be non-negative integers"),
+        (lambda: World(P, 3), "seeds must be a sequence of integers"),
+        (lambda: World(P, [0, 1]).reset_at(0), "worlds must be a sequence of indices"),
+        (lambda: World(P, [0, 1]).reset_at([0], [True]), "seeds must be non-negative integers"),
+        (
+            lambda: World(P, [0, 1]).step(np.zeros((2, P.n_followers, 2)), np.zeros((1, 3))),
+            r"nav_state must be \(W, 5\) = \(2, 5\)",
+        ),
+        (lambda: WorldParams(n_followers=2.5), "n_followers=2.5 must be an integer"),
+    ],
+)
+def test_bad_world_input_is_one_clear_error(make, message):
+    with pytest.raises(ValueError, match=message):
+        make()
