@@ -13,24 +13,15 @@ from pathlib import Path
 
 from bench_world import bench, duration
 
+from formation_control.cli import positive
+
 FLOORS = Path(__file__).with_name("floors.json")
-
-
-def runs(text: str) -> int:
-    """An argparse type: how many runs per size, at least 1."""
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"an integer is needed, got '{text}'") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"at least 1 run is needed, got {value}")
-    return value
 
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--seconds", type=duration, default=1.5, help="length of each run [s]")
-    parser.add_argument("--runs", type=runs, default=2, help="runs per size; the best counts")
+    parser.add_argument("--runs", type=positive, default=2, help="runs per size; the best counts")
     args = parser.parse_args()
     floors = json.loads(FLOORS.read_text())["world_agent_steps_per_s"]
     failed = []
