@@ -50,29 +50,16 @@ def update_time_s(cfg: DDPGConfig, threads: int, n: int) -> float:
         rng.normal(size=(100_000, width)).astype(np.float32),
         np.zeros(100_000),
     )
-    for _ in range(20):
-        ddpg_update(
-            cfg,
-            buf.sample(rng, cfg.batch_size),
-            actor,
-            (critic,),
-            actor_t,
-            (critic_t,),
-            opt_a,
-            opt_c,
-        )
+
+    def update() -> None:
+        batch = buf.sample(rng, cfg.batch_size)
+        ddpg_update(cfg, batch, actor, (critic,), actor_t, (critic_t,), opt_a, opt_c)
+
+    for _ in range(20):  # warm-up
+        update()
     t0 = time.perf_counter()
     for _ in range(n):
-        ddpg_update(
-            cfg,
-            buf.sample(rng, cfg.batch_size),
-            actor,
-            (critic,),
-            actor_t,
-            (critic_t,),
-            opt_a,
-            opt_c,
-        )
+        update()
     return (time.perf_counter() - t0) / n
 
 
