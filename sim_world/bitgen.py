@@ -34,6 +34,30 @@ from sim_world.jit_cache import drop_stale_caches
 drop_stale_caches(__file__)
 
 
+class Streams:
+    """Per-world generators with their ``addresses`` (``bits`` (W, 3)) for the kernels, kept
+    together: the addresses point into these very generators, so a copy or pickle takes its
+    own, and a reseed changes both."""
+
+    def __init__(self, generators: list[np.random.Generator]) -> None:
+        self.generators = list(generators)  # (W,)
+        self.bits = addresses(self.generators)  # (W, 3)
+
+    def __getstate__(self) -> dict:
+        state = self.__dict__.copy()
+        del state["bits"]
+        return state
+
+    def __setstate__(self, state: dict) -> None:
+        self.__dict__.update(state)
+        self.bits = addresses(self.generators)
+
+    def reseed(self, world: int, generator: np.random.Generator) -> None:
+        """Give ``world`` a new stream: its next draw is the new stream's first."""
+        self.generators[world] = generator
+        self.bits[world] = addresses([generator])[0]
+
+
 def addresses(generators: list[np.random.Generator]) -> np.ndarray:
     """(n, 3) uint64: each generator's ``next_double`` function, state and ``next_uint64``
     function addresses."""

@@ -179,7 +179,7 @@ def scan(
 ) -> np.ndarray:
     """Noisy readings (W, R, n_beams), ``+inf`` = no return, in one pass: ``cast``, then
     ``finalize_returns`` with noise drawn only for returns, from each world's stream in
-    robot-then-beam order (``bitgens`` (W, 3): ``noise.Streams.bits``), rounded to float32 as a
+    robot-then-beam order (``bitgens`` (W, 3): ``bitgen.Streams.bits``), rounded to float32 as a
     LaserScan carries them, so offline and ROS runs read the same numbers. Arguments as for
     ``cast``."""
     out = np.empty((*heading_rad.shape, geom.n_beams))

@@ -1,5 +1,5 @@
-"""The world's Gaussian noise: per-world blocks of standard normal draws, and streams that
-kernels draw from directly.
+"""The world's Gaussian noise: per-world blocks of standard normal draws (streams that kernels
+draw from directly are ``bitgen.Streams``).
 
 Each world draws from its own ``Generator`` (``rng.world_generators``), in order, so its noise
 is a function of its seed and history alone, whatever batch it runs in. The draws are numpy's
@@ -12,32 +12,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from sim_world.bitgen import addresses, fill_normal
+from sim_world.bitgen import Streams, fill_normal
 
 
-class _Streams:
-    """The worlds' generators and their addresses for the kernel (kept together: the
-    addresses point into these generators, so a copy or pickle takes its own)."""
-
-    def __init__(self, generators: list[np.random.Generator]) -> None:
-        self._gens = list(generators)
-        self._bits = addresses(self._gens)  # (W, 3)
-
-    def __getstate__(self) -> dict:
-        state = self.__dict__.copy()
-        del state["_bits"]
-        return state
-
-    def __setstate__(self, state: dict) -> None:
-        self.__dict__.update(state)
-        self._bits = addresses(self._gens)
-
-    def _set(self, world: int, generator: np.random.Generator) -> None:
-        self._gens[world] = generator
-        self._bits[world] = addresses([generator])[0]
-
-
-class BlockNormal(_Streams):
+class BlockNormal(Streams):
     """Standard normal draws of shape ``(n_worlds, *shape)`` per step, one stream per world,
     drawn ``block`` steps at a time (each world's block in step order, as its Generator
     would draw them one step at a time)."""
@@ -54,14 +32,14 @@ class BlockNormal(_Streams):
     def reseed(self, world: int, generator: np.random.Generator) -> None:
         """Give ``world`` a new stream from this step on: the rest of the current block is
         drawn from it now, so its draws are the new stream's in order, as for a fresh world."""
-        self._set(world, generator)
+        super().reseed(world, generator)
         if self._next < self._block:
             generator.standard_normal(out=self._buf[world, self._next :])
 
     def draw(self) -> np.ndarray:
         """Next step's draws, ``(n_worlds, *shape)`` (a view into the block)."""
         if self._next == self._block:
-            fill_normal(self._bits, self._buf, self._all)
+            fill_normal(self.bits, self._buf, self._all)
             self._next = 0
         out = self._buf[:, self._next]
         self._next += 1
@@ -84,19 +62,3 @@ class Zeros:
 
     def draw(self) -> np.ndarray:
         return self._zeros
-
-
-class Streams(_Streams):
-    """Per-world streams drawn from inside a kernel, a variable number at a time (the lidar's:
-    one draw per return, so how many a world takes per step depends on what it sees). Each
-    world's draws come in order from its own stream, which keeps its noise a function of its
-    own seed and history alone; ``bits`` (W, 3) are the kernel's handles."""
-
-    @property
-    def bits(self) -> np.ndarray:
-        """(W, 3) ``bitgen.addresses`` of the worlds' generators."""
-        return self._bits
-
-    def reseed(self, world: int, generator: np.random.Generator) -> None:
-        """Give ``world`` a new stream: its next draw is the new stream's first."""
-        self._set(world, generator)

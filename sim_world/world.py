@@ -14,7 +14,7 @@ import numpy as np
 
 from sim_world import lidar, scenario
 from sim_world.beams import BeamGeometry
-from sim_world.bitgen import addresses
+from sim_world.bitgen import Streams
 from sim_world.contact import obstacle_clearance
 from sim_world.dynamics import ALPHA, X, Y
 from sim_world.kernels import (
@@ -25,7 +25,7 @@ from sim_world.kernels import (
     respawn_obstacles,
 )
 from sim_world.navigator import Navigators
-from sim_world.noise import BlockNormal, Streams, Zeros
+from sim_world.noise import BlockNormal, Zeros
 from sim_world.params import WorldParams
 from sim_world.rng import world_generators
 from sim_world.sensing import Measurements
@@ -65,10 +65,10 @@ class World:
         self.slots_m = scenario.formation_slots(params)  # (F, 2)
         self._noise_std = params.noise_scale * np.sqrt(params.process_noise_cov)  # (5,)
         gens = [world_generators(s) for s in self.seeds]
-        self._scenario_rng = [g["scenario"] for g in gens]
-        self._scenario_bits = addresses(self._scenario_rng)  # (W, 3) for the jitted respawns
+        self._scenario = Streams([g["scenario"] for g in gens])  # placements and respawns
         self.navigators = Navigators(p, [g["navigator"] for g in gens])
-        self._navigator_bits = addresses(self.navigators.generators)  # (W, 3) for its kernel
+        # the same generators as the navigators', for their kernel
+        self._navigator = Streams(self.navigators.generators)
         self._process = block_normal(gens, "process", (F, 5), np.any(self._noise_std > 0))
         self._lidar = Streams([g["lidar"] for g in gens])
         self._sensing = block_normal(
@@ -85,18 +85,6 @@ class World:
         self.obstacle_contact = np.zeros((W, F), dtype=bool)  # (W, F)
         self.pair_contact = np.zeros((W, F), dtype=bool)  # (W, F)
         self._place(range(W))
-
-    def __getstate__(self) -> dict:
-        """For copy and pickle: the kernels' generator addresses point into this process's
-        generators, so a copy drops them and takes its own generators' (``__setstate__``)."""
-        state = self.__dict__.copy()
-        del state["_scenario_bits"], state["_navigator_bits"]
-        return state
-
-    def __setstate__(self, state: dict) -> None:
-        self.__dict__.update(state)
-        self._scenario_bits = addresses(self._scenario_rng)
-        self._navigator_bits = addresses(self.navigators.generators)
 
     def reset(self) -> None:
         """Start every world afresh from its seed: followers on their slots, at rest.
@@ -131,14 +119,12 @@ class World:
                 self.seeds[w] = int(s)
         gens = [world_generators(self.seeds[w]) for w in worlds]
         for w, g in zip(worlds, gens):
-            self._scenario_rng[w] = g["scenario"]
-            self._scenario_bits[w] = addresses([g["scenario"]])[0]
+            self._scenario.reseed(w, g["scenario"])
             self._process.reseed(w, g["process"])
             self._lidar.reseed(w, g["lidar"])
             self._sensing.reseed(w, g["sensing"])
-        navigators = [g["navigator"] for g in gens]
-        self.navigators.reset_at(worlds, navigators)
-        self._navigator_bits[worlds] = addresses(navigators)
+            self._navigator.reseed(w, g["navigator"])
+        self.navigators.reset_at(worlds, [g["navigator"] for g in gens])
         self._place(worlds)
 
     def _place(self, worlds: Iterable[int]) -> None:
@@ -152,7 +138,7 @@ class World:
             self.state[w, :, ALPHA] = self.nav_state[w, ALPHA]
             self.obs_centre_m[w], self.obs_radius_m[w] = scenario.sample_obstacles(
                 p,
-                self._scenario_rng[w],
+                self._scenario.generators[w],
                 self.nav_state[w, :2],
                 self.slots_m + self.nav_state[w, :2],
             )
@@ -185,7 +171,7 @@ class World:
         )
         if nav_state is None:
             nav_state = self.navigators.step(
-                partial(navigator_advance, bitgens=self._navigator_bits)
+                partial(navigator_advance, bitgens=self._navigator.bits)
             )
         elif np.shape(nav_state) != (self.n_worlds, 5):
             raise ValueError(
@@ -199,7 +185,7 @@ class World:
         self.contact = self.obstacle_contact | self.pair_contact
         respawn_obstacles(
             p,
-            self._scenario_bits,
+            self._scenario.bits,
             self.obs_centre_m,
             self.obs_radius_m,
             self.nav_state,

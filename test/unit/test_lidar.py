@@ -86,8 +86,8 @@ def test_returns_beyond_range_become_no_return():
 
 def test_no_reading_is_range_max_once_rounded_to_float32():
     """A true range within float32's rounding of range_max reads no return, not range_max."""
+    from sim_world.bitgen import Streams
     from sim_world.lidar import scan
-    from sim_world.noise import Streams
 
     edge = GEOM.range_max_m - 3e-8  # rounds to range_max in float32
     assert np.float32(edge) == GEOM.range_max_m
@@ -100,8 +100,8 @@ def test_no_reading_is_range_max_once_rounded_to_float32():
 
 
 def test_scan_is_cast_then_finalize_returns_with_each_worlds_draws():
+    from sim_world.bitgen import Streams
     from sim_world.lidar import scan
-    from sim_world.noise import Streams
 
     world = random_world(np.random.default_rng(3))
     true = cast(*world, 0.0707, GEOM)
@@ -112,6 +112,6 @@ def test_scan_is_cast_then_finalize_returns_with_each_worlds_draws():
         hits = true[w] < GEOM.range_max_m  # one draw per return, robot then beam order
         reference = np.random.default_rng(w)
         noise[w][hits] = 0.2 * reference.standard_normal(hits.sum())
-        assert streams._gens[w].random() == reference.random()  # no draw more or less
+        assert streams.generators[w].random() == reference.random()  # no draw more or less
     expected = finalize_returns(true, noise, GEOM)
     assert np.array_equal(noisy, expected)  # bit for bit, +inf included

@@ -4,8 +4,8 @@ import pickle
 
 import numpy as np
 
-from sim_world.bitgen import addresses, fill_normal
-from sim_world.noise import BlockNormal, Streams
+from sim_world.bitgen import Streams, addresses, fill_normal
+from sim_world.noise import BlockNormal
 
 
 def test_fill_normal_draws_what_standard_normal_draws():

@@ -60,9 +60,9 @@ def test_a_noise_that_is_off_draws_nothing_and_changes_nothing(monkeypatch):
     accel = np.random.default_rng(1).uniform(-0.3, 0.3, size=(300, 3, P.n_followers, 2))
     skipping = World(quiet, [4, 5, 6])
     assert isinstance(skipping._process, Zeros) and isinstance(skipping._sensing, Zeros)
-    lidar_before = [g.bit_generator.state for g in skipping._lidar._gens]
+    lidar_before = [g.bit_generator.state for g in skipping._lidar.generators]
     fast = run_world(skipping, accel)
-    assert [g.bit_generator.state for g in skipping._lidar._gens] == lidar_before  # no draw
+    assert [g.bit_generator.state for g in skipping._lidar.generators] == lidar_before
     monkeypatch.setattr(
         world_module,
         "block_normal",
