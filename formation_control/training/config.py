@@ -50,6 +50,16 @@ class EnvParams:
         0.0,
         1e6,
     )
+    clearance_cost: float = spec(
+        0.0,
+        "Cost w (1 - d / margin)^2 of a follower whose footprint is d < clearance_margin_m from "
+        "an obstacle surface (the simulator's true d), added to the paper's (0 = none)",
+        0.0,
+        1e6,
+    )
+    clearance_margin_m: float = spec(
+        0.3, "Clearance below which clearance_cost is charged [m]", 1e-3, 10.0
+    )
     randomise: bool = spec(
         True,
         "Draw each training episode's noise profile and obstacle density (False = the world "
@@ -196,7 +206,7 @@ def recipe(name: str, cfg: DDPGConfig | None = None) -> DDPGConfig:
     if name == "robust":
         return cfg
     if name == "paper":
-        env = replace(cfg.env, contact_cost=0.0, randomise=False, base=False)
+        env = replace(cfg.env, contact_cost=0.0, clearance_cost=0.0, randomise=False, base=False)
         return replace(
             cfg,
             env=env,

@@ -3,8 +3,9 @@ follower.
 
 numpy only (no torch, no ROS). Actions are the paper's inputs [a m/s^2, beta rad/s^2] per
 follower; each follower's reward is -(tracking cost eq. 7 + the chosen avoidance cost +
-``contact_cost`` while in contact), all at the state the action led to, times ``reward_scale``
-(a positive scale leaves the optimal policy unchanged and keeps the critic's targets near 1).
+``contact_cost`` while in contact + ``clearance_cost`` near obstacles), all at the state the
+action led to, times ``reward_scale`` (a positive scale leaves the optimal policy unchanged and
+keeps the critic's targets near 1).
 With ``randomise``, each episode draws its noise profile and obstacle density
 (``formation_control/profiles.py``) from the episode's own seed: the policy meets every world
 of the robustness protocol in training, on other seeds.
@@ -57,6 +58,14 @@ def avoidance_cost(
     if env.cost == "apf-stop":
         return apf_cost(scan_m, world.d_stop_m, env.apf_gain, av.min_ray_m)
     return exponential_cost(scan_m, world.lidar_range_max_m, env.exp_gain, env.exp_scale_m)
+
+
+def clearance_cost(clearance_m: np.ndarray, env: EnvParams) -> np.ndarray:
+    """``clearance_cost`` (1 - d / margin)^2 per follower (W, F) closer than the margin to an
+    obstacle surface (d <= 0, in contact, costs the most): unlike the contact cost, it grows
+    smoothly as a follower closes in, so the critic can learn it before contacts happen."""
+    closeness = np.clip(1.0 - clearance_m / env.clearance_margin_m, 0.0, 1.0)
+    return env.clearance_cost * closeness**2
 
 
 class FormationVecEnv:
@@ -142,6 +151,7 @@ class FormationVecEnv:
             tracking_cost(e_true, (q, q))
             + avoidance_cost(self.env, self.world_params, ob, m.scan_m, self.observer)
             + self.env.contact_cost * contact
+            + clearance_cost(w.clearance_m(), self.env)
         )
         reward = -self.env.reward_scale * cost
         self.steps += 1

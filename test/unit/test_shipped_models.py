@@ -109,7 +109,11 @@ def test_the_recorded_command_gives_the_recorded_config(cost):
     argv = shlex.split(config["command"])[1:]  # without "formation-control"
     cfg = train_config(build_parser().parse_args(argv))
     recorded = config["training"]["ddpg"]
-    assert json.loads(json.dumps(cfg.to_dict())) == {**ADDED_SINCE, **recorded}
+    assert json.loads(json.dumps(cfg.to_dict())) == {
+        **ADDED_SINCE,
+        **recorded,
+        "env": {**ENV_ADDED_SINCE, **recorded["env"]},
+    }
 
 
 # Settings added after the shipped policies were trained, at the defaults that reproduce the
@@ -120,6 +124,7 @@ ADDED_SINCE = {
     "target_noise_std": 0.2,
     "target_noise_clip": 0.5,
 }
+ENV_ADDED_SINCE = {"clearance_cost": 0.0, "clearance_margin_m": 0.3}  # no clearance cost
 
 
 def recipe_of(model) -> dict:

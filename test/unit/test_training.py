@@ -18,7 +18,7 @@ from formation_control.profiles import DENSITIES, NOISE_PROFILES
 from formation_control.rollout import run_episodes
 from formation_control.training.buffer import ReplayBuffer
 from formation_control.training.config import DDPGConfig, EnvParams, recipe
-from formation_control.training.env import FormationVecEnv, train_world_seeds
+from formation_control.training.env import FormationVecEnv, clearance_cost, train_world_seeds
 from formation_control.training.export import export_policy
 from formation_control.training.networks import Actor
 from formation_control.training.torch_policy import TorchPolicy
@@ -375,4 +375,27 @@ def test_contact_cost_is_charged():
     assert r[0, 0] == pytest.approx(
         r_free[0, 0] - env_params.reward_scale * env_params.contact_cost
     )
+    assert r[1, 1] == pytest.approx(r_free[1, 1])
+
+
+def test_clearance_cost_grows_as_a_follower_closes_in():
+    env_params = EnvParams(clearance_cost=8.0, clearance_margin_m=0.4)
+    clearance_m = np.array([[np.inf, 0.5, 0.4, 0.2, 0.0, -0.1]])
+    np.testing.assert_allclose(
+        clearance_cost(clearance_m, env_params), [[0.0, 0.0, 0.0, 2.0, 8.0, 8.0]]
+    )
+    near = EnvParams(n_worlds=2, episode_steps=50, randomise=False, clearance_cost=8.0)
+    env = FormationVecEnv(WorldParams(noise_scale=0.0), near, 0)
+    free = FormationVecEnv(WorldParams(noise_scale=0.0), replace(near, clearance_cost=0.0), 0)
+    env.reset(), free.reset()
+    for w in (env.world, free.world):  # a disc 0.1 m beyond follower 0's footprint in world 0
+        gap_m = 0.2 + w.params.body_radius_m + 0.1
+        w.obs_centre_m[0, 0], w.obs_radius_m[0, 0] = w.state[0, 0, :2] + [0.0, gap_m], 0.2
+    act = np.zeros((2, 4, 2))
+    _, r, _, _, info = env.step(act)
+    _, r_free, _, _, _ = free.step(act)
+    d = env.world.clearance_m()[0, 0]
+    assert not info["contact"][0, 0] and 0.0 < d < near.clearance_margin_m
+    expected = near.clearance_cost * (1 - d / near.clearance_margin_m) ** 2
+    assert r[0, 0] == pytest.approx(r_free[0, 0] - near.reward_scale * expected)
     assert r[1, 1] == pytest.approx(r_free[1, 1])
