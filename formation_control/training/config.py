@@ -102,6 +102,12 @@ class DDPGConfig:
         "ddpg (the paper) or td3 (Fujimoto et al. 2018: twin critics, the smaller target, "
         "a smoothed target action and a delayed actor)",
     )
+    privileged_critic: bool = spec(
+        False,
+        "Asymmetric critic: Q also sees what the simulator knows and a robot does not (the "
+        "world's noise profile, obstacle count, true clearance and tracking error); the actor, "
+        "what deployment runs, sees the observation alone",
+    )
     total_env_steps: int = spec(
         40_000, "Vector steps (each = n_worlds x n_followers transitions)", 1, 10**9
     )

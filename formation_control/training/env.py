@@ -39,6 +39,7 @@ from sim_world.params import WorldParams
 from sim_world.world import World
 
 VALIDATION_SEED0 = 900_000
+PRIVILEGED_WIDTH = 6  # FormationVecEnv.privileged()
 
 
 def train_world_seeds(seed: int, episode: int, n_worlds: int) -> list[int]:
@@ -138,6 +139,32 @@ class FormationVecEnv:
         self.steps = 0
         return self.observer.observe(w.measure()).obs
 
+    def privileged(self) -> np.ndarray:
+        """What the simulator knows of each follower and the follower does not, for an
+        asymmetric critic (W, F, PRIVILEGED_WIDTH) float32, each entry about [0, 1]: the
+        world's process-noise scale, lidar sigma / 0.2 m, obstacle count / 10, true clearance
+        (at most 2 m) / 2 m, and the true tracking error e in the follower's frame / 3 m (|e|
+        clipped at 3 m, as the observation clips its own e). The value of a state depends on
+        the world's noise, which no single observation shows: without these the critic has to
+        average over worlds it cannot tell apart."""
+        w, p = self.world, self.world.params
+        e = w.tracking_error()  # (W, F, 2) world frame [m]
+        e *= np.minimum(1.0, 3.0 / np.maximum(np.linalg.norm(e, axis=-1), 1e-9))[..., None]
+        cos, sin = np.cos(w.state[..., ALPHA]), np.sin(w.state[..., ALPHA])
+        shape = (self.n_worlds, self.n_followers)
+        n_obstacles = (w.obs_radius_m > 0.0).sum(axis=1)[:, None]  # (W, 1)
+        return np.stack(
+            [
+                np.full(shape, p.noise_scale),
+                np.full(shape, p.lidar_noise_std_m / 0.2),
+                np.broadcast_to(n_obstacles / 10.0, shape),
+                np.minimum(w.clearance_m(), 2.0) / 2.0,
+                (cos * e[..., 0] + sin * e[..., 1]) / 3.0,
+                (cos * e[..., 1] - sin * e[..., 0]) / 3.0,
+            ],
+            axis=-1,
+        ).astype(np.float32)
+
     def step(
         self, action: np.ndarray
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict]:
@@ -162,5 +189,6 @@ class FormationVecEnv:
         obs = ob.obs
         if truncated.any():
             info["final_obs"] = obs
+            info["final_privileged"] = self.privileged()
             obs = self.reset()
         return obs, reward, terminated, truncated, info

@@ -40,6 +40,7 @@ class Actor(nn.Module):
                 "a residual actor needs the tanh head (its zero output is the base action)"
             )
         self.head, self.residual_scale = head, float(residual_scale)
+        self.obs_width = obs_width  # an asymmetric critic's inputs follow in the replay rows
         self.net = mlp(obs_width, hidden, 3 if head == "softmax" else 2)
         if self.residual_scale > 0.0:
             nn.init.zeros_(self.net[-1].weight)
@@ -62,7 +63,7 @@ class Actor(nn.Module):
 
 
 class Critic(nn.Module):
-    """Q(o, a_n) for one follower."""
+    """Q(o, a_n) for one follower (o with the privileged inputs of an asymmetric critic)."""
 
     def __init__(self, obs_width: int, hidden: tuple[int, ...]) -> None:
         super().__init__()

@@ -35,7 +35,7 @@ from formation_control.profiles import cell_params
 from formation_control.training import checkpoint
 from formation_control.training.buffer import ReplayBuffer
 from formation_control.training.config import DDPGConfig
-from formation_control.training.env import FormationVecEnv
+from formation_control.training.env import PRIVILEGED_WIDTH, FormationVecEnv
 from formation_control.training.export import export_policy
 from formation_control.training.networks import Actor, Critic
 from sim_world.params import WorldParams
@@ -77,7 +77,7 @@ def actor_step(
 ) -> torch.Tensor:
     """The actor's loss, -Q plus ``residual_penalty`` x the residual's mean square (0 for a
     plain actor), and (if ``update``) one gradient step on it."""
-    action, residual = actor.act_and_residual(obs)
+    action, residual = actor.act_and_residual(obs[..., : actor.obs_width])
     loss = -critic(obs, action).mean() + cfg.residual_penalty * residual.pow(2).sum(-1).mean()
     if update:
         opt_a.zero_grad()
@@ -104,7 +104,8 @@ def ddpg_update(
     (critic,), (critic_t,) = critics, critics_t
     obs, act, rew, next_obs, term = (torch.from_numpy(x) for x in batch)
     with torch.no_grad():
-        target = rew + cfg.gamma * (1.0 - term) * critic_t(next_obs, actor_t(next_obs))
+        next_act = actor_t(next_obs[..., : actor_t.obs_width])
+        target = rew + cfg.gamma * (1.0 - term) * critic_t(next_obs, next_act)
     q = critic(obs, act)
     critic_loss = nn.functional.mse_loss(q, target)
     opt_c.zero_grad()
@@ -138,7 +139,7 @@ def td3_update(
         noise = (torch.randn_like(act) * cfg.target_noise_std).clamp(
             -cfg.target_noise_clip, cfg.target_noise_clip
         )
-        next_act = (actor_t(next_obs) + noise).clamp(-1.0, 1.0)
+        next_act = (actor_t(next_obs[..., : actor_t.obs_width]) + noise).clamp(-1.0, 1.0)
         q_next = torch.min(critics_t[0](next_obs, next_act), critics_t[1](next_obs, next_act))
         target = rew + cfg.gamma * (1.0 - term) * q_next
     q1 = critics[0](obs, act)
@@ -258,15 +259,16 @@ def train(
 
     env = FormationVecEnv(world, cfg.env, cfg.seed)
     width, shape = env.obs_width, (env.n_worlds, env.n_followers, 2)
+    row_width = width + (PRIVILEGED_WIDTH if cfg.privileged_critic else 0)  # replay, critic
     actor, critic = (
         Actor(width, cfg.hidden, cfg.head, cfg.residual_scale),
-        Critic(width, cfg.hidden),
+        Critic(row_width, cfg.hidden),
     )
-    critics = (critic, Critic(width, cfg.hidden)) if cfg.algorithm == "td3" else (critic,)
+    critics = (critic, Critic(row_width, cfg.hidden)) if cfg.algorithm == "td3" else (critic,)
     actor_t, critics_t = copy.deepcopy(actor), tuple(copy.deepcopy(c) for c in critics)
     opt_a = torch.optim.Adam(actor.parameters(), lr=cfg.actor_lr)
     opt_c = torch.optim.Adam([p for c in critics for p in c.parameters()], lr=cfg.critic_lr)
-    buffer = ReplayBuffer(cfg.buffer_size, width, 2)
+    buffer = ReplayBuffer(cfg.buffer_size, row_width, 2)
     limits = np.array([world.a_max_mps2, world.beta_max_radps2])
     modules = {
         "actor": actor,
@@ -325,6 +327,7 @@ def train(
         obs = env.replay_reset(json.loads(saved["env"]))
         keep_log_rows(out / "log.csv", episode)
         print(f"resuming {out} after episode {episode} (env step {start})", flush=True)
+    privileged = env.privileged() if cfg.privileged_critic else None  # of obs
     t0 = time.perf_counter() - wall_before_s
     with open(out / "log.csv", "a" if saved else "w", newline="") as log_file:
         log = csv.DictWriter(log_file, LOG_FIELDS)
@@ -351,12 +354,18 @@ def train(
                     act = actor(torch.from_numpy(obs)).numpy().astype(np.float64)
                 act = np.clip(act + rng.normal(0.0, cfg.exploration_std, shape), -1.0, 1.0)
             next_obs, reward, terminated, truncated, info = env.step(act * limits)
-            stored_next = info.get("final_obs", next_obs)
+            stored, stored_next = obs, info.get("final_obs", next_obs)
+            if cfg.privileged_critic:
+                stored = np.concatenate([obs, privileged], axis=-1)
+                privileged = env.privileged()  # of next_obs (a new episode's after a reset)
+                stored_next = np.concatenate(
+                    [stored_next, info.get("final_privileged", privileged)], axis=-1
+                )
             buffer.add(
-                obs.reshape(-1, width),
+                stored.reshape(-1, row_width),
                 act.reshape(-1, 2),
                 reward.ravel(),
-                stored_next.reshape(-1, width),
+                stored_next.reshape(-1, row_width),
                 terminated.ravel(),
             )
             obs = next_obs

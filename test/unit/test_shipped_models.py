@@ -120,6 +120,7 @@ def test_the_recorded_command_gives_the_recorded_config(cost):
 # loop they ran (DDPG; the other three are TD3's alone)
 ADDED_SINCE = {
     "algorithm": "ddpg",
+    "privileged_critic": False,
     "policy_delay": 2,
     "target_noise_std": 0.2,
     "target_noise_clip": 0.5,

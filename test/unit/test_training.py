@@ -18,7 +18,12 @@ from formation_control.profiles import DENSITIES, NOISE_PROFILES
 from formation_control.rollout import run_episodes
 from formation_control.training.buffer import ReplayBuffer
 from formation_control.training.config import DDPGConfig, EnvParams, recipe
-from formation_control.training.env import FormationVecEnv, clearance_cost, train_world_seeds
+from formation_control.training.env import (
+    PRIVILEGED_WIDTH,
+    FormationVecEnv,
+    clearance_cost,
+    train_world_seeds,
+)
 from formation_control.training.export import export_policy
 from formation_control.training.networks import Actor
 from formation_control.training.torch_policy import TorchPolicy
@@ -399,3 +404,36 @@ def test_clearance_cost_grows_as_a_follower_closes_in():
     expected = near.clearance_cost * (1 - d / near.clearance_margin_m) ** 2
     assert r[0, 0] == pytest.approx(r_free[0, 0] - near.reward_scale * expected)
     assert r[1, 1] == pytest.approx(r_free[1, 1])
+
+
+def test_privileged_inputs_are_the_world_s_truth():
+    params = WorldParams(noise_scale=0.25, lidar_noise_std_m=0.05)
+    env = FormationVecEnv(params, EnvParams(n_worlds=3, episode_steps=5, randomise=False), 0)
+    env.reset()
+    env.step(np.zeros((3, 4, 2)))
+    priv = env.privileged()
+    w = env.world
+    assert priv.shape == (3, 4, PRIVILEGED_WIDTH) and priv.dtype == np.float32
+    np.testing.assert_allclose(priv[..., 0], 0.25)
+    np.testing.assert_allclose(priv[..., 1], 0.25, rtol=1e-6)
+    n_obstacles = np.broadcast_to((w.obs_radius_m > 0).sum(1)[:, None], (3, 4))
+    np.testing.assert_allclose(priv[..., 2], n_obstacles / 10, rtol=1e-6)
+    np.testing.assert_allclose(priv[..., 3], np.minimum(w.clearance_m(), 2.0) / 2.0, rtol=1e-6)
+    e = w.tracking_error()
+    np.testing.assert_allclose(  # |e| in the follower's frame is |e| (below the 3 m clip)
+        3.0 * np.linalg.norm(priv[..., 4:], axis=-1),
+        np.minimum(np.linalg.norm(e, axis=-1), 3.0),
+        rtol=1e-5,
+    )
+
+
+def test_an_asymmetric_critic_sees_more_than_the_actor(tmp_path):
+    train(replace(TINY, total_env_steps=60, privileged_critic=True), tmp_path, progress=False)
+    saved = torch.load(tmp_path / "checkpoint.pt")
+    obs_in = saved["actor"]["net.0.weight"].shape[1]
+    assert obs_in == RESIDUAL_WIDTH  # deployment's observation only
+    assert saved["critic"]["net.0.weight"].shape[1] == obs_in + PRIVILEGED_WIDTH + 2
+    metrics, _ = run_episodes(
+        WorldParams(), controller_factory(str(tmp_path), WorldParams()), [0], 20
+    )
+    assert np.isfinite(metrics.result()["tracking_error_m"])
