@@ -178,8 +178,9 @@ class FormationVecEnv:
             tracking_cost(e_true, (q, q))
             + avoidance_cost(self.env, self.world_params, ob, m.scan_m, self.observer)
             + self.env.contact_cost * contact
-            + clearance_cost(w.clearance_m(), self.env)
         )
+        if self.env.clearance_cost > 0.0:
+            cost = cost + clearance_cost(w.clearance_m(), self.env)
         reward = -self.env.reward_scale * cost
         self.steps += 1
         shape = (self.n_worlds, self.n_followers)
