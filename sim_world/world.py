@@ -158,6 +158,9 @@ class World:
                 f"accel must be (W, F, 2) = ({self.n_worlds}, {self.n_followers}, 2) [a, beta], "
                 f"got {accel.shape}"
             )
+        if np.isnan(accel).any():  # +-inf is a saturated command, clipped to the limits below
+            w, f, _ = np.argwhere(np.isnan(accel))[0]
+            raise ValueError(f"accel is NaN (first at world {w}, follower {f}): nothing stepped")
         self.state = follower_step(
             self.state,
             accel,

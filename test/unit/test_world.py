@@ -204,6 +204,21 @@ def test_step_refuses_inputs_of_the_wrong_shape():
             world.step(np.zeros(shape))
 
 
+def test_step_refuses_nan_and_keeps_the_state_while_inf_saturates():
+    world, twin = World(P, [1, 2, 3]), World(P, [1, 2, 3])
+    accel = np.zeros((3, P.n_followers, 2))
+    accel[2, 1, 0] = np.nan
+    before = world.state.copy()
+    with pytest.raises(ValueError, match=r"accel is NaN \(first at world 2, follower 1\)"):
+        world.step(accel)
+    assert np.array_equal(world.state, before)  # nothing stepped, no noise drawn
+    accel[2, 1, 0] = np.inf
+    world.step(accel)
+    accel[2, 1, 0] = P.a_max_mps2
+    twin.step(accel)
+    assert np.array_equal(world.state, twin.state)
+
+
 @pytest.mark.parametrize(
     "make, message",
     [
