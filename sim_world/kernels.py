@@ -108,6 +108,18 @@ def _advance_kernel(
             out[w, i, 4] = min(max(no, -omega_max), omega_max)
 
 
+@numba.njit(cache=True)
+def first_nan(values):  # pragma: no cover - jit
+    """(world, follower) of the first NaN in ``values`` (W, F, K), or (-1, -1): one loop, where
+    ``np.isnan(...).any()`` cost a 1-world step 12 %."""
+    for w in range(values.shape[0]):
+        for f in range(values.shape[1]):
+            for k in range(values.shape[2]):
+                if math.isnan(values[w, f, k]):
+                    return w, f
+    return -1, -1
+
+
 def follower_step(
     state: np.ndarray,
     accel: np.ndarray,

@@ -18,6 +18,7 @@ from sim_world.bitgen import Streams
 from sim_world.contact import obstacle_clearance
 from sim_world.dynamics import ALPHA, X, Y
 from sim_world.kernels import (
+    first_nan,
     follower_step,
     measure_agents,
     navigator_advance,
@@ -158,8 +159,8 @@ class World:
                 f"accel must be (W, F, 2) = ({self.n_worlds}, {self.n_followers}, 2) [a, beta], "
                 f"got {accel.shape}"
             )
-        if np.isnan(accel).any():  # +-inf is a saturated command, clipped to the limits below
-            w, f, _ = np.argwhere(np.isnan(accel))[0]
+        w, f = first_nan(accel)  # +-inf is a saturated command, clipped to the limits below
+        if w >= 0:
             raise ValueError(f"accel is NaN (first at world {w}, follower {f}): nothing stepped")
         self.state = follower_step(
             self.state,
