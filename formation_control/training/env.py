@@ -29,7 +29,12 @@ from formation_control.avoidance.costs import (
     stream_cost,
     tracking_cost,
 )
-from formation_control.avoidance.observation import obs_width
+from formation_control.avoidance.observation import (
+    E_OBS_MAX_M,
+    clip_norm,
+    obs_width,
+    to_robot_frame,
+)
 from formation_control.formation import FormationSetup
 from formation_control.policy.observer import N_NEIGHBOURS, Observation, Observer
 from formation_control.profiles import DENSITIES, NOISE_PROFILES, with_profile
@@ -143,14 +148,12 @@ class FormationVecEnv:
         """What the simulator knows of each follower and the follower does not, for an
         asymmetric critic (W, F, PRIVILEGED_WIDTH) float32, each entry about [0, 1]: the
         world's process-noise scale, lidar sigma / 0.2 m, obstacle count / 10, true clearance
-        (at most 2 m) / 2 m, and the true tracking error e in the follower's frame / 3 m (|e|
-        clipped at 3 m, as the observation clips its own e). The value of a state depends on
+        (at most 2 m) / 2 m, and the true tracking error e in the follower's frame / E_OBS_MAX_M
+        (|e| clipped there, as the observation clips its own e). The value of a state depends on
         the world's noise, which no single observation shows: without these the critic has to
         average over worlds it cannot tell apart."""
         w, p = self.world, self.world.params
-        e = w.tracking_error()  # (W, F, 2) world frame [m]
-        e *= np.minimum(1.0, 3.0 / np.maximum(np.linalg.norm(e, axis=-1), 1e-9))[..., None]
-        cos, sin = np.cos(w.state[..., ALPHA]), np.sin(w.state[..., ALPHA])
+        e = to_robot_frame(clip_norm(w.tracking_error(), E_OBS_MAX_M), w.state[..., ALPHA])
         shape = (self.n_worlds, self.n_followers)
         n_obstacles = (w.obs_radius_m > 0.0).sum(axis=1)[:, None]  # (W, 1)
         return np.stack(
@@ -159,8 +162,8 @@ class FormationVecEnv:
                 np.full(shape, p.lidar_noise_std_m / 0.2),
                 np.broadcast_to(n_obstacles / 10.0, shape),
                 np.minimum(w.clearance_m(), 2.0) / 2.0,
-                (cos * e[..., 0] + sin * e[..., 1]) / 3.0,
-                (cos * e[..., 1] - sin * e[..., 0]) / 3.0,
+                e[..., 0] / E_OBS_MAX_M,
+                e[..., 1] / E_OBS_MAX_M,
             ],
             axis=-1,
         ).astype(np.float32)
