@@ -76,12 +76,19 @@ def clearance_cost(clearance_m: np.ndarray, env: EnvParams) -> np.ndarray:
 
 class FormationVecEnv:
     """reset() -> obs (W, F, D); step(action (W, F, 2)) -> obs, reward, terminated, truncated,
-    info."""
+    info. With ``privileged``, info["privileged"] holds ``privileged()`` of the state the action
+    led to (at a truncation, of the final state, as info["final_obs"])."""
 
     def __init__(
-        self, world: WorldParams, env: EnvParams, seed: int, validation: bool = False
+        self,
+        world: WorldParams,
+        env: EnvParams,
+        seed: int,
+        validation: bool = False,
+        privileged: bool = False,
     ) -> None:
         self.world_params, self.env, self.seed, self.validation = world, env, seed, validation
+        self.with_privileged = privileged  # step's info["privileged"], for an asymmetric critic
         self.n_worlds, self.n_followers = env.n_worlds, world.n_followers
         self.obs_width = obs_width(N_NEIGHBOURS, env.base)
         self.episode = -1
@@ -191,8 +198,9 @@ class FormationVecEnv:
         truncated = np.full(shape, self.steps >= self.env.episode_steps)
         info = {"tracking_error_m": np.linalg.norm(e_true, axis=-1), "contact": contact}
         obs = ob.obs
+        if self.with_privileged:  # of the state the action led to, before any reset
+            info["privileged"] = self.privileged()
         if truncated.any():
             info["final_obs"] = obs
-            info["final_privileged"] = self.privileged()
             obs = self.reset()
         return obs, reward, terminated, truncated, info

@@ -257,7 +257,7 @@ def train(
     if saved is None:
         (out / "config.json").write_text(json.dumps(run_config, indent=2) + "\n")
 
-    env = FormationVecEnv(world, cfg.env, cfg.seed)
+    env = FormationVecEnv(world, cfg.env, cfg.seed, privileged=cfg.privileged_critic)
     width, shape = env.obs_width, (env.n_worlds, env.n_followers, 2)
     row_width = width + (PRIVILEGED_WIDTH if cfg.privileged_critic else 0)  # replay, critic
     actor, critic = (
@@ -357,9 +357,9 @@ def train(
             stored, stored_next = obs, info.get("final_obs", next_obs)
             if cfg.privileged_critic:
                 stored = np.concatenate([obs, privileged], axis=-1)
-                privileged = env.privileged()  # of next_obs (a new episode's after a reset)
-                stored_next = np.concatenate(
-                    [stored_next, info.get("final_privileged", privileged)], axis=-1
+                stored_next = np.concatenate([stored_next, info["privileged"]], axis=-1)
+                privileged = (  # of next_obs: after a reset, the new episode's
+                    env.privileged() if "final_obs" in info else info["privileged"]
                 )
             buffer.add(
                 stored.reshape(-1, row_width),

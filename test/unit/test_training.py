@@ -425,6 +425,12 @@ def test_privileged_inputs_are_the_world_s_truth():
         np.minimum(np.linalg.norm(e, axis=-1), 3.0),
         rtol=1e-5,
     )
+    assert "privileged" not in env.step(np.zeros((3, 4, 2)))[-1]  # only where asked for
+    asking = FormationVecEnv(params, env.env, 0, privileged=True)
+    asking.reset()
+    asking.step(np.zeros((3, 4, 2)))
+    *_, info = asking.step(np.zeros((3, 4, 2)))
+    assert np.array_equal(info["privileged"], asking.privileged())
 
 
 def test_an_asymmetric_critic_sees_more_than_the_actor(tmp_path):
