@@ -81,9 +81,9 @@ def cmd_simulate(args: argparse.Namespace) -> int:
 
 def evaluate_method(
     params: WorldParams, name: str, proto: dict, record: int | None = None, label: str = ""
-) -> tuple[dict[str, float], object]:
-    """One method on the protocol's worlds: (rounded metrics, recording of world ``record`` or
-    None)."""
+) -> tuple[dict[str, float], dict[str, list[float]], object]:
+    """One method on the protocol's worlds: (rounded metrics, the same metrics of each world,
+    recording of world ``record`` or None)."""
     from tqdm import tqdm
 
     from formation_control.rollout import run_episodes
@@ -94,7 +94,8 @@ def evaluate_method(
         metrics, rec = run_episodes(
             params, factory, seeds, proto["steps"], record_world=record, on_step=bar.update
         )
-    return {k: round(v, 6) for k, v in metrics.result().items()}, rec
+    per_episode = {k: [round(float(x), 6) for x in v] for k, v in metrics.per_episode().items()}
+    return {k: round(v, 6) for k, v in metrics.result().items()}, per_episode, rec
 
 
 def cmd_evaluate(args: argparse.Namespace) -> int:
@@ -122,7 +123,7 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
         report = run_robustness(
             params,
             methods,
-            lambda p, m: evaluate_method(p, m, proto, label=m)[0],
+            lambda p, m: evaluate_method(p, m, proto, label=m)[:2],
             proto,
             **({"cells": cells} if cells else {}),
         )
@@ -139,9 +140,11 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
             print(f"wrote {args.results_md}")
         return 0
     record = 0 if args.results_md else None  # the figures show the first world
-    results, recordings = {}, {}
+    results, per_episode, recordings = {}, {}, {}
     for name in methods:
-        results[name], recordings[name] = evaluate_method(params, name, proto, record)
+        results[name], per_episode[name], recordings[name] = evaluate_method(
+            params, name, proto, record
+        )
     protocol = {
         **proto,
         "protocol": args.protocol,
@@ -149,7 +152,7 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
         "lidar_noise_std_m": params.lidar_noise_std_m,
         "n_followers": params.n_followers,
     }
-    report = {"methods": results, "protocol": protocol}
+    report = {"methods": results, "per_episode": per_episode, "protocol": protocol}
     print(format_table(results))
     if args.json:
         Path(args.json).parent.mkdir(parents=True, exist_ok=True)

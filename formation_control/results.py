@@ -5,6 +5,7 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
+from formation_control.comparison import interval_note, paired_clause
 from formation_control.policy.models import POLICY_METHODS, shipped_model_dir
 from formation_control.policy.onnx_policy import ModelError
 from formation_control.robustness import existing_section
@@ -70,10 +71,14 @@ ISSUE12_STREAM = (
 )  # the stream policy's paper-protocol targets of issue 12: tracking [m], collision [%]
 
 
-def target_lines(methods: dict[str, dict[str, float]]) -> list[str]:
+def target_lines(
+    methods: dict[str, dict[str, float]],
+    per_episode: dict[str, dict[str, list[float]]] | None = None,
+) -> list[str]:
     """The issues' targets, each marked met or not met from the table: the paper's stream row for
     the stream policy and for ``stream-controller`` (the floor); issue 12's bounds for the stream
-    policy, and the stream policy against the APF policies (collision rate) and that floor."""
+    policy, and the stream policy against the APF policies and that floor (with the paired
+    difference over the worlds where ``per_episode`` has both methods)."""
     te, cr = "tracking_error_m", "collision_rate_pct"
     paper = [
         (f"tracking error <= {PAPER_STREAM[0]} m (paper)", te, PAPER_STREAM[0]),
@@ -94,24 +99,31 @@ def target_lines(methods: dict[str, dict[str, float]]) -> list[str]:
         checks = [(text, ours[key] <= bound) for text, key, bound in bounds]
         for other in rivals:
             if other in methods:
+                spread = paired_clause(per_episode or {}, subject, other)
                 checks.append(
                     (
                         f"beats `{other}` on collision rate "
-                        f"({ours[cr]:.4f} vs {methods[other][cr]:.4f} %)",
+                        f"({ours[cr]:.4f} vs {methods[other][cr]:.4f} %{spread(cr, '%')})",
                         ours[cr] < methods[other][cr],
                     )
                 )
                 checks.append(
                     (
                         f"beats `{other}` on tracking error "
-                        f"({ours[te]:.4f} vs {methods[other][te]:.4f} m)",
+                        f"({ours[te]:.4f} vs {methods[other][te]:.4f} m{spread(te, 'm')})",
                         ours[te] < methods[other][te],
                     )
                 )
+        note = (
+            [interval_note(len(next(iter(per_episode[subject].values())))), ""]
+            if rivals and per_episode and subject in per_episode
+            else []
+        )
         lines += [
             "",
             f"## Targets for `{subject}`",
             "",
+            *note,
             *[f"- {'met' if ok else 'NOT met'}: {text}" for text, ok in checks],
         ]
     return lines
@@ -210,7 +222,7 @@ def write_results_md(
         "| --- | ---: | ---: |",
     ]
     lines += [f"| {name} | {te:.4f} | {cr:.2f} |" for name, (te, cr) in PAPER_TABLE2.items()]
-    lines += target_lines(report["methods"])
+    lines += target_lines(report["methods"], report.get("per_episode"))
     lines += seed_lines(report["methods"])
     figures = figures or {}
     rel = {k: os.path.relpath(v, path.parent) for k, v in figures.items()}

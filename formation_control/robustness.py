@@ -12,6 +12,7 @@ import os
 from pathlib import Path
 from typing import Callable
 
+from formation_control.comparison import interval_note, paired_clause
 from formation_control.profiles import NOISE_PROFILES, cell_params, parse_cell
 from sim_world.metrics import METRIC_KEYS
 from sim_world.params import WorldParams
@@ -53,18 +54,19 @@ def cell_protocol(params: WorldParams, cell: str, proto: dict) -> dict:
 def run_robustness(
     base: WorldParams,
     methods: list[str],
-    run_cell: Callable[[WorldParams, str], dict],
+    run_cell: Callable[[WorldParams, str], tuple[dict, dict]],
     proto: dict = ROBUSTNESS_PROTOCOL,
     cells: tuple[str, ...] = ROBUSTNESS_CELLS,
 ) -> dict:
-    """``run_cell(params, method) -> metrics``; returns
-    ``{"cells": {cell: {"methods", "protocol"}}}``."""
+    """``run_cell(params, method) -> (metrics, per-world metrics)``; returns
+    ``{"cells": {cell: {"methods", "per_episode", "protocol"}}}``."""
     report: dict = {"cells": {}}
     for cell in cells:
         params = cell_params(base, cell)
-        results = {m: run_cell(params, m) for m in methods}
+        runs = {m: run_cell(params, m) for m in methods}
         report["cells"][cell] = {
-            "methods": results,
+            "methods": {m: metrics for m, (metrics, _) in runs.items()},
+            "per_episode": {m: per for m, (_, per) in runs.items()},
             "protocol": cell_protocol(params, cell, proto),
         }
     return report
@@ -81,16 +83,19 @@ def robustness_targets(report: dict) -> list[tuple[str, bool]]:
         ours = res[SUBJECT]
         if FLOOR in res:
             floor = res[FLOOR]
+            spread = paired_clause(data.get("per_episode", {}), SUBJECT, FLOOR)
             checks.append(
                 (
-                    f"{cell}: collision rate <= `{FLOOR}`'s ({ours[cr]:.4f} vs {floor[cr]:.4f} %)",
+                    f"{cell}: collision rate <= `{FLOOR}`'s ({ours[cr]:.4f} vs {floor[cr]:.4f} %"
+                    f"{spread(cr, '%')})",
                     ours[cr] <= floor[cr],
                 )
             )
             checks.append(
                 (
                     f"{cell}: tracking error <= {TRACKING_MARGIN} x `{FLOOR}`'s "
-                    f"({ours[te]:.4f} vs {TRACKING_MARGIN * floor[te]:.4f} m)",
+                    f"({ours[te]:.4f} vs {TRACKING_MARGIN * floor[te]:.4f} m"
+                    f"{spread(te, 'm', TRACKING_MARGIN)})",
                     ours[te] <= TRACKING_MARGIN * floor[te],
                 )
             )
@@ -188,7 +193,7 @@ def robustness_section(report: dict, command: str, plot_rel: str | None) -> list
     ]
     if plot_rel:
         lines += ["", f"![robustness]({plot_rel})"]
-    lines += ["", "### Targets for `ddpg-stream`", ""]
+    lines += ["", "### Targets for `ddpg-stream`", "", interval_note(first["episodes"]), ""]
     lines += [f"- {'met' if ok else 'NOT met'}: {text}" for text, ok in robustness_targets(report)]
     lines += encounter_lines(report.get("encounters", {}))
     for cell, data in report["cells"].items():

@@ -29,8 +29,12 @@ def test_evaluate_writes_every_method_on_the_same_worlds(tmp_path):
     proc = subprocess.run(cmd, check=True, capture_output=True, text=True)
     report = json.loads(out.read_text())
     assert set(report["methods"]) == {"apf-controller", "stream-controller", "tracking"}
-    for metrics in report["methods"].values():
+    for name, metrics in report["methods"].items():
         assert set(metrics) == set(METRIC_KEYS)
+        worlds = report["per_episode"][name]  # one value per world, for the paired intervals
+        assert set(worlds) == set(METRIC_KEYS) and all(len(v) == 3 for v in worlds.values())
+        for key in ("tracking_error_m", "collision_rate_pct"):
+            assert abs(sum(worlds[key]) / 3 - metrics[key]) < 1e-5
     assert report["protocol"]["episodes"] == 3 and report["protocol"]["seed0"] == 5
     assert "stream-controller" in proc.stdout and "| stream-controller |" in md.read_text()
 
@@ -87,7 +91,7 @@ def test_robustness_report_and_section(tmp_path):
     report = run_robustness(
         WorldParams(),
         ["tracking", "stream-controller"],
-        lambda p, m: evaluate_method(p, m, proto)[0],
+        lambda p, m: evaluate_method(p, m, proto)[:2],
         proto,
     )
     assert list(report["cells"]) == list(ROBUSTNESS_CELLS)
@@ -96,6 +100,7 @@ def test_robustness_report_and_section(tmp_path):
     for data in report["cells"].values():
         assert set(data["methods"]) == {"tracking", "stream-controller"}
         assert set(data["methods"]["tracking"]) == set(METRIC_KEYS)
+        assert len(data["per_episode"]["stream-controller"]["collision_rate_pct"]) == 2
     md = Path(tmp_path) / "RESULTS.md"
     md.write_text("# Results\n\nthe paper protocol's table\n")
     plot = write_robustness_section(md, report, "pytest")
