@@ -100,6 +100,10 @@ def evaluate_method(
 
 def cmd_evaluate(args: argparse.Namespace) -> int:
     params = world_params(args.params)
+    if args.threads is not None:
+        from sim_world.threads import set_kernel_threads
+
+        set_kernel_threads(args.threads)
     fixed = {"paper": PAPER_PROTOCOL, "robustness": ROBUSTNESS_PROTOCOL}.get(args.protocol)
     proto = dict(fixed or {})
     for key in ("episodes", "steps", "seed0"):
@@ -504,6 +508,12 @@ def build_parser() -> argparse.ArgumentParser:
     ev.add_argument("--json", help="write the results to this JSON file")
     ev.add_argument(
         "--results-md", help="regenerate this Markdown results page (e.g. docs/RESULTS.md)"
+    )
+    ev.add_argument(
+        "--threads",
+        type=positive,
+        help="threads of the world's parallel kernels (default: one per core); give 1 to each "
+        "of several evaluations that share the cores",
     )
     ev.set_defaults(func=cmd_evaluate)
     demo = sub.add_parser(

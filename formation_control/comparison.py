@@ -74,8 +74,8 @@ def interval_note(n_worlds: int) -> str:
     return (
         f"A comparison of two methods also gives their paired difference over the {n_worlds} "
         f"worlds and its {CONFIDENCE:.0%} bootstrap interval (`formation_control/comparison.py`). "
-        "'Within the worlds' spread' means the interval includes 0: these worlds do not show "
-        "which of the two is better, whichever way the target reads."
+        "'Within the worlds' spread': the interval includes 0, so these worlds do not show "
+        "which of the two is better, whether the target is marked met or not."
     )
 
 

@@ -132,8 +132,11 @@ def evaluate_run(
     run_dir: str, params: str | None, episodes: int, steps: int, seed0: int
 ) -> dict[str, float]:
     """The run's policy on held-out worlds (``evaluate``'s metrics), in the world it was
-    trained for (its ``params`` file, else the paper's)."""
+    trained for (its ``params`` file, else the paper's), on the one CPU its task holds."""
     from formation_control.cli import evaluate_method, world_params
+    from sim_world.threads import set_kernel_threads
+
+    set_kernel_threads(1)
 
     proto = {"episodes": episodes, "steps": steps, "seed0": seed0}
     return evaluate_method(world_params(params), run_dir, proto)[0]

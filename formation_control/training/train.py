@@ -25,7 +25,6 @@ import time
 from dataclasses import asdict, replace
 from pathlib import Path
 
-import numba
 import numpy as np
 import torch
 from torch import nn
@@ -39,6 +38,7 @@ from formation_control.training.env import PRIVILEGED_WIDTH, FormationVecEnv
 from formation_control.training.export import export_policy
 from formation_control.training.networks import Actor, Critic
 from sim_world.params import WorldParams
+from sim_world.threads import set_kernel_threads
 
 LOG_FIELDS = (
     "episode",
@@ -246,7 +246,7 @@ def train(
     summary {wall_s, updates, export_max_abs_diff, ...}."""
     world = world or WorldParams()
     torch.set_num_threads(cfg.threads)
-    numba.set_num_threads(min(cfg.threads, numba.config.NUMBA_NUM_THREADS))
+    set_kernel_threads(cfg.threads)
     torch.manual_seed(cfg.seed)
     rng = np.random.default_rng(
         [cfg.seed, 1]

@@ -21,6 +21,8 @@ def test_evaluate_writes_every_method_on_the_same_worlds(tmp_path):
         "80",
         "--seed0",
         "5",
+        "--threads",
+        "1",
         "--json",
         str(out),
         "--results-md",

@@ -237,3 +237,17 @@ def test_step_refuses_nan_and_keeps_the_state_while_inf_saturates():
 def test_bad_world_input_is_one_clear_error(make, message):
     with pytest.raises(ValueError, match=message):
         make()
+
+
+def test_kernel_threads_are_clamped_to_what_numba_started():
+    import numba
+
+    from sim_world.threads import set_kernel_threads
+
+    before = numba.get_num_threads()
+    try:
+        assert set_kernel_threads(1) == 1 == numba.get_num_threads()
+        assert set_kernel_threads(0) == 1
+        assert set_kernel_threads(10_000) == numba.config.NUMBA_NUM_THREADS
+    finally:
+        numba.set_num_threads(before)
