@@ -100,10 +100,9 @@ def evaluate_method(
 
 def cmd_evaluate(args: argparse.Namespace) -> int:
     params = world_params(args.params)
-    if args.threads is not None:
-        from sim_world.threads import set_kernel_threads
+    from sim_world.threads import set_kernel_threads
 
-        set_kernel_threads(args.threads)
+    set_kernel_threads(args.threads)
     fixed = {"paper": PAPER_PROTOCOL, "robustness": ROBUSTNESS_PROTOCOL}.get(args.protocol)
     proto = dict(fixed or {})
     for key in ("episodes", "steps", "seed0"):
@@ -512,8 +511,10 @@ def build_parser() -> argparse.ArgumentParser:
     ev.add_argument(
         "--threads",
         type=positive,
-        help="threads of the world's parallel kernels (default: one per core); give 1 to each "
-        "of several evaluations that share the cores",
+        default=1,
+        help="threads of the world's parallel kernels, at most one per core (default 1: at a "
+        "protocol's 50-100 worlds the controllers take most of the time, and more threads run "
+        "slower beside any other work on the cores)",
     )
     ev.set_defaults(func=cmd_evaluate)
     demo = sub.add_parser(

@@ -19,6 +19,7 @@ import numpy as np
 
 CONFIDENCE = 0.95
 RESAMPLES = 10_000
+MIN_WORLDS = 10  # fewer paired worlds give no interval worth the name
 
 
 @dataclass(frozen=True)
@@ -61,11 +62,19 @@ def paired_difference(
 
 def difference_text(d: Difference, unit: str) -> str:
     """One clause for a target line: the difference, its interval and whether it is beyond the
-    worlds' spread."""
+    worlds' spread (no interval from fewer than ``MIN_WORLDS`` worlds)."""
+
+    def signed(x: float) -> str:
+        return f"{round(x, 9) + 0.0:+.4f}"  # + 0.0: no '-0.0000' from a last-bit negative
+
+    if d.n < MIN_WORLDS:
+        return f"difference {signed(d.value)} {unit} over {d.n} worlds: too few for an interval"
+    if d.low == d.high == 0.0:
+        return f"no difference in any of the {d.n} paired worlds"
     verdict = "beyond" if d.beyond_spread else "within"
     return (
-        f"difference {d.value:+.4f} {unit}, {CONFIDENCE:.0%} CI [{d.low:+.4f}, {d.high:+.4f}] "
-        f"over {d.n} paired worlds: {verdict} the worlds' spread"
+        f"difference {signed(d.value)} {unit}, {CONFIDENCE:.0%} CI [{signed(d.low)}, "
+        f"{signed(d.high)}] over {d.n} paired worlds: {verdict} the worlds' spread"
     )
 
 

@@ -3,8 +3,9 @@
 numba starts one worker per core in every process. Two processes that each step worlds on the
 same cores (two evaluations at once, Ray tasks of one CPU each) then run twice as many
 workers as cores, and the workers wait on each other: on this 2-core machine two
-evaluations side by side ran about 3x slower each than with one thread each
-(docs/PERFORMANCE.md). A process that shares its cores sets its own count here.
+evaluations side by side ran 3-5x slower each than with one thread each (docs/PERFORMANCE.md),
+and a busy neighbour of any kind slows the default as much. A process that shares its cores
+sets its own count here (``evaluate`` runs one thread unless told otherwise).
 """
 
 from __future__ import annotations

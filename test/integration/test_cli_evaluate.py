@@ -22,7 +22,7 @@ def test_evaluate_writes_every_method_on_the_same_worlds(tmp_path):
         "--seed0",
         "5",
         "--threads",
-        "1",
+        "2",
         "--json",
         str(out),
         "--results-md",

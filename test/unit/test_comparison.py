@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from formation_control.comparison import paired_clause, paired_difference
+from formation_control.comparison import difference_text, paired_clause, paired_difference
 
 
 def test_a_shift_beyond_the_spread_is_found():
@@ -44,10 +44,26 @@ def test_bad_input_is_refused():
 
 def test_clause_text_and_missing_methods():
     per = {
-        "a": {"collision_rate_pct": [0.1, 0.2, 0.3, 0.1]},
-        "b": {"collision_rate_pct": [0.0, 0.1, 0.2, 0.0]},
+        "a": {"collision_rate_pct": [0.1, 0.2, 0.3, 0.1] * 3},
+        "b": {"collision_rate_pct": [0.0, 0.1, 0.2, 0.0] * 3},
+        "few": {"collision_rate_pct": [0.1, 0.2]},
+        "fewer": {"collision_rate_pct": [0.0, 0.2]},
     }
     text = paired_clause(per, "a", "b")("collision_rate_pct", "%")
-    assert text.startswith("; difference +0.1000 %, 95% CI [+0.1000, +0.1000] over 4 paired")
-    assert text.endswith("beyond the worlds' spread")
+    assert text == (
+        "; difference +0.1000 %, 95% CI [+0.1000, +0.1000] over 12 paired worlds: "
+        "beyond the worlds' spread"
+    )
     assert paired_clause(per, "a", "c")("collision_rate_pct", "%") == ""
+    assert paired_clause(per, "few", "fewer")("collision_rate_pct", "%") == (
+        "; difference +0.0500 % over 2 worlds: too few for an interval"
+    )
+    assert paired_clause(per, "a", "a")("collision_rate_pct", "%") == (
+        "; no difference in any of the 12 paired worlds"
+    )
+
+
+def test_a_last_bit_negative_is_written_as_zero():
+    x = np.array([0.1, 0.2, 0.3] * 4)
+    d = difference_text(paired_difference(x, x + 1e-17), "%")  # -0.0 after rounding
+    assert "-0.0000" not in d

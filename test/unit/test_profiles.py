@@ -66,19 +66,23 @@ def test_targets_read_from_the_cells():
 
     with_worlds = cell(1.2, 0.9, 0.0, 1.1, 0.8)  # the per-world values give each its interval
     with_worlds["per_episode"] = {
-        "ddpg-stream": {"tracking_error_m": [1.1, 1.3], "collision_rate_pct": [0.9, 0.9]},
-        "stream-controller": {"tracking_error_m": [1.0, 1.2], "collision_rate_pct": [0.8, 0.8]},
+        "ddpg-stream": {"tracking_error_m": [1.1, 1.3] * 5, "collision_rate_pct": [0.9] * 10},
+        "stream-controller": {
+            "tracking_error_m": [1.0, 1.2] * 5,
+            "collision_rate_pct": [0.8] * 10,
+        },
     }
     checks = dict(robustness_targets({"cells": {"paper/dense": with_worlds}}))
     assert not checks[
         "paper/dense: collision rate <= `stream-controller`'s (0.9000 vs 0.8000 %; difference "
-        "+0.1000 %, 95% CI [+0.1000, +0.1000] over 2 paired worlds: beyond the worlds' spread)"
+        "+0.1000 %, 95% CI [+0.1000, +0.1000] over 10 paired worlds: beyond the worlds' spread)"
     ]
-    assert not checks[
+    (tracking, met), *_ = [(t, ok) for t, ok in checks.items() if "tracking error" in t]
+    assert not met and tracking.startswith(
         "paper/dense: tracking error <= 1.05 x `stream-controller`'s (1.2000 vs 1.1550 m; "
-        "difference +0.0450 m, 95% CI [+0.0400, +0.0500] over 2 paired worlds: beyond the "
-        "worlds' spread)"
-    ]
+        "difference +0.0450 m, 95% CI [+0.04"
+    )
+    assert tracking.endswith("over 10 paired worlds: beyond the worlds' spread)")
 
 
 def test_section_is_replaced_not_duplicated():

@@ -56,17 +56,25 @@ def test_seed_spread_says_whether_the_stream_advantage_holds():
 
 def test_target_lines_carry_the_paired_difference_over_the_worlds():
     per = {
-        "stream-controller": {"tracking_error_m": [1.2, 1.4], "collision_rate_pct": [1.0, 1.4]},
-        "ddpg-stream": {"tracking_error_m": [1.0, 1.2], "collision_rate_pct": [1.4, 0.4]},
+        "stream-controller": {
+            "tracking_error_m": [1.2, 1.4] * 5,
+            "collision_rate_pct": [1.0, 1.4] * 5,
+        },
+        "ddpg-stream": {"tracking_error_m": [1.0, 1.2] * 5, "collision_rate_pct": [1.4, 0.4] * 5},
     }
     lines = target_lines(
         {"stream-controller": row(1.3, 1.2), "ddpg-stream": row(1.1, 0.9)}, per_episode=per
     )
     assert (
         "- met: beats `stream-controller` on tracking error (1.1000 vs 1.3000 m; difference "
-        "-0.2000 m, 95% CI [-0.2000, -0.2000] over 2 paired worlds: beyond the worlds' spread)"
+        "-0.2000 m, 95% CI [-0.2000, -0.2000] over 10 paired worlds: beyond the worlds' spread)"
     ) in lines
-    assert (
+    collision = next(line for line in lines if "`stream-controller` on collision" in line)
+    assert collision.startswith(
         "- met: beats `stream-controller` on collision rate (0.9000 vs 1.2000 %; difference "
-        "-0.3000 %, 95% CI [-1.0000, +0.4000] over 2 paired worlds: within the worlds' spread)"
-    ) in lines
+        "-0.3000 %, 95% CI ["
+    )
+    assert collision.endswith("over 10 paired worlds: within the worlds' spread)")
+    assert lines[lines.index("## Targets for `ddpg-stream`") + 2].startswith(
+        "A comparison of two methods also gives their paired difference over the 10 worlds"
+    )
