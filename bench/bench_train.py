@@ -11,7 +11,6 @@ import time
 from dataclasses import replace
 from pathlib import Path
 
-import numba
 import numpy as np
 import torch
 
@@ -21,10 +20,11 @@ from formation_control.training.env import FormationVecEnv
 from formation_control.training.networks import Actor, Critic
 from formation_control.training.train import ddpg_update, train
 from sim_world.params import WorldParams
+from sim_world.threads import set_kernel_threads
 
 
 def env_rate(cfg: DDPGConfig, threads: int, steps: int) -> float:
-    numba.set_num_threads(threads)
+    set_kernel_threads(threads)
     env = FormationVecEnv(WorldParams(), cfg.env, 0)
     env.reset()
     act = np.zeros((cfg.env.n_worlds, 4, 2))

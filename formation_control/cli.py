@@ -99,10 +99,10 @@ def evaluate_method(
 
 
 def cmd_evaluate(args: argparse.Namespace) -> int:
-    params = world_params(args.params)
     from sim_world.threads import set_kernel_threads
 
     set_kernel_threads(args.threads)
+    params = world_params(args.params)
     fixed = {"paper": PAPER_PROTOCOL, "robustness": ROBUSTNESS_PROTOCOL}.get(args.protocol)
     proto = dict(fixed or {})
     for key in ("episodes", "steps", "seed0"):
