@@ -80,6 +80,12 @@ def difference_text(d: Difference, unit: str) -> str:
 
 def interval_note(n_worlds: int) -> str:
     """What the target lines' intervals mean, for a results page."""
+    if n_worlds < MIN_WORLDS:
+        return (
+            f"A comparison of two methods also gives their mean difference over the "
+            f"{n_worlds} worlds, but no interval: fewer than {MIN_WORLDS} worlds give none "
+            "worth the name (`formation_control/comparison.py`)."
+        )
     return (
         f"A comparison of two methods also gives their paired difference over the {n_worlds} "
         f"worlds and its {CONFIDENCE:.0%} bootstrap interval (`formation_control/comparison.py`). "

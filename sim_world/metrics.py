@@ -80,16 +80,11 @@ class MetricsAccumulator:
     def add_clearance(self, clearance_m: np.ndarray) -> None:
         self._clearance.append(np.maximum(clearance_m, 0.0).astype(np.float32))
 
-    def per_episode(self) -> dict[str, np.ndarray]:
-        """Metrics of each episode, (W,) arrays."""
+    def _rates(self) -> dict[str, np.ndarray]:
+        """Every metric of each episode but the clearance percentile, (W,) arrays."""
         F = self._n_followers
         err_pairs = max(self._err_steps, 1) * F
         pairs = max(self._contact_steps, 1) * F
-        clear = (
-            np.stack(self._clearance)
-            if self._clearance
-            else np.full((1, self._n_worlds, F), np.nan)
-        )
         return {
             "tracking_error_m": self._err_sum / err_pairs,
             "tracking_error_sum_m": self._err_sum / max(self._err_steps, 1),
@@ -98,6 +93,16 @@ class MetricsAccumulator:
             "obstacle_contact_pct": 100.0 * self._obstacle / pairs,
             "pair_contact_pct": 100.0 * self._pair / pairs,
             "contact_onsets_per_follower_episode": self._onsets / F,
+        }
+
+    def per_episode(self) -> dict[str, np.ndarray]:
+        """Metrics of each episode, (W,) arrays."""
+        clear = (
+            np.stack(self._clearance)  # (T, W, F)
+            if self._clearance
+            else np.full((1, self._n_worlds, self._n_followers), np.nan)
+        )
+        return self._rates() | {
             "clearance_p1_m": np.percentile(
                 clear.transpose(1, 0, 2).reshape(self._n_worlds, -1), CLEARANCE_PERCENTILE, axis=1
             ),
@@ -106,9 +111,7 @@ class MetricsAccumulator:
     def result(self) -> dict[str, float]:
         """Means over the batch (all episodes have the same length); the clearance percentile is
         taken over the follower-steps of the whole batch."""
-        out = {
-            k: float(np.mean(v)) for k, v in self.per_episode().items() if k != "clearance_p1_m"
-        }
+        out = {k: float(np.mean(v)) for k, v in self._rates().items()}
         clear = (
             np.concatenate([c.ravel() for c in self._clearance])
             if self._clearance

@@ -3,7 +3,13 @@
 import numpy as np
 import pytest
 
-from formation_control.comparison import difference_text, paired_clause, paired_difference
+from formation_control.comparison import (
+    MIN_WORLDS,
+    difference_text,
+    interval_note,
+    paired_clause,
+    paired_difference,
+)
 
 
 def test_a_shift_beyond_the_spread_is_found():
@@ -67,3 +73,9 @@ def test_a_last_bit_negative_is_written_as_zero():
     x = np.array([0.1, 0.2, 0.3] * 4)
     d = difference_text(paired_difference(x, x + 1e-17), "%")  # -0.0 after rounding
     assert "-0.0000" not in d
+
+
+def test_the_note_promises_an_interval_only_where_the_lines_give_one():
+    assert "95% bootstrap interval" in interval_note(MIN_WORLDS)
+    few = interval_note(MIN_WORLDS - 1)
+    assert "no interval" in few and "bootstrap" not in few
