@@ -193,7 +193,11 @@ def robustness_section(report: dict, command: str, plot_rel: str | None) -> list
     ]
     if plot_rel:
         lines += ["", f"![robustness]({plot_rel})"]
-    lines += ["", "### Targets for `ddpg-stream`", "", interval_note(first["episodes"]), ""]
+    compared = any(
+        {SUBJECT, FLOOR} <= data.get("per_episode", {}).keys() for data in report["cells"].values()
+    )  # the note only where some target line carries a paired difference
+    note = [interval_note(first["episodes"]), ""] if compared else []
+    lines += ["", "### Targets for `ddpg-stream`", "", *note]
     lines += [f"- {'met' if ok else 'NOT met'}: {text}" for text, ok in robustness_targets(report)]
     lines += encounter_lines(report.get("encounters", {}))
     for cell, data in report["cells"].items():

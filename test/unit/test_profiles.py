@@ -9,7 +9,13 @@ from formation_control.profiles import (
     parse_cell,
     with_profile,
 )
-from formation_control.robustness import ROBUSTNESS_CELLS, robustness_targets, splice_section
+from formation_control.robustness import (
+    ROBUSTNESS_CELLS,
+    robustness_section,
+    robustness_targets,
+    splice_section,
+)
+from sim_world.metrics import METRIC_KEYS
 from sim_world.params import WorldParams
 
 
@@ -95,3 +101,21 @@ def test_section_is_replaced_not_duplicated():
     )
     assert again.count("robustness protocol: begin") == 1 and "two" in again and "one" not in again
     assert again.startswith("# Results\n\ntable\n")
+
+
+def test_the_interval_note_comes_only_with_paired_targets():
+    def report(methods: list[str]) -> dict:
+        protocol = {"episodes": 10, "steps": 5, "seed0": 0, "noise_scale": 1.0}
+        protocol |= {"lidar_noise_std_m": 0.2, "obstacles": [1, 5], "n_followers": 4}
+        cell = {
+            "methods": {m: dict.fromkeys(METRIC_KEYS, 0.0) for m in methods},
+            "per_episode": {m: dict.fromkeys(METRIC_KEYS, [0.0] * 10) for m in methods},
+            "protocol": protocol,
+        }
+        return {"cells": {"paper/paper": cell}}
+
+    note = "its 95% bootstrap interval"
+    both = "\n".join(robustness_section(report(["ddpg-stream", "stream-controller"]), "c", None))
+    assert note in both and "no difference in any of the 10 paired worlds" in both
+    alone = "\n".join(robustness_section(report(["tracking"]), "c", None))
+    assert note not in alone
