@@ -134,6 +134,7 @@ class StreamController:
             self.gains.travel_cone_deg
         )  # (B,)
         self.cylinders = None  # the last step's (Cylinders, avoid flags (W, F, 2)), for display
+        self._last: tuple | None = None  # the last act's inputs to the steering law
 
     def reset(self) -> None:
         self.tracking.reset()
@@ -142,7 +143,7 @@ class StreamController:
     def act(self, m: Measurements, e_m: np.ndarray | None = None) -> np.ndarray:
         """[a, beta] (W, F, 2); ``e_m``: this step's estimate of the shared estimator
         (``TrackingController.desired_velocity``)."""
-        g, w, ap = self.gains, self.world, self.avoidance.p
+        w = self.world
         desired, _ = self.tracking.desired_velocity(m, e_m)  # (W, F, 2)
         _, cyl, _ = self.avoidance.update(m.scan_m)
         avoid = self.avoidance.avoid  # (W, F, 2)
@@ -153,11 +154,24 @@ class StreamController:
         tracking = steer_to_inputs(
             speed, goal_rel, m, w, self.tracking.gains
         )  # = velocity_to_inputs(desired)
+        self._last = (m, speed, goal_rel, cyl, avoid, tracking)  # what act_with_gain reuses
+        return self._law(self.gains.k_stream)
+
+    def act_with_gain(self, k_stream: np.ndarray) -> np.ndarray:
+        """[a, beta] (W, F, 2) of the last ``act``'s measurements with k_stream chosen per
+        follower (W, F), for a gain policy (``policy/gain.py``). Nothing is stepped: the
+        avoidance, the estimator and the cylinders are those of that ``act``."""
+        return self._law(np.asarray(k_stream, dtype=float)[..., None])
+
+    def _law(self, k_stream: float | np.ndarray) -> np.ndarray:
+        """The steering law on the last ``act``'s inputs; ``k_stream`` a number or (W, F, 1)."""
+        g, w, ap = self.gains, self.world, self.avoidance.p
+        m, speed, goal_rel, cyl, avoid, tracking = self._last
         if not avoid.any():  # nobody avoids (one robot: most steps): the avoiding law's
             return tracking  # inputs would all be discarded below
         side = np.argmin(np.where(avoid, cyl.shortest_m, np.inf), axis=-1)[..., None]  # (W, F, 1)
         offset, pass_side = goal_frame_offset(
-            cyl.centre_m, cyl.radius_m, goal_rel[..., None], ap.d_stop_m, ap.flow_speed, g.k_stream
+            cyl.centre_m, cyl.radius_m, goal_rel[..., None], ap.d_stop_m, ap.flow_speed, k_stream
         )
         offset = np.take_along_axis(
             np.clip(offset, -g.max_offset_rad, g.max_offset_rad), side, axis=-1

@@ -6,12 +6,16 @@ from typing import Protocol
 
 import numpy as np
 
+from formation_control.policy.gain import gain_inputs
 from formation_control.policy.observer import Observer
 from sim_world.sensing import Measurements
 
 
 class Actor(Protocol):
-    """``OnnxPolicy`` or ``TorchPolicy``: obs (..., D) -> [a, beta] (..., 2)."""
+    """``OnnxPolicy`` or ``TorchPolicy``: obs (..., D) -> [a, beta] (..., 2), or a gain
+    policy's u (..., n); ``gain`` = (channel, octaves, residual scale)."""
+
+    gain: tuple[str, float, float]
 
     def __call__(self, obs: np.ndarray) -> np.ndarray: ...
 
@@ -19,6 +23,8 @@ class Actor(Protocol):
 class PolicyController:
     def __init__(self, observer: Observer, policy: Actor) -> None:
         self.observer, self.policy = observer, policy
+        w = observer.world
+        self.limits = np.array([w.a_max_mps2, w.beta_max_radps2])
         self.cylinders = None  # the last step's (Cylinders, avoid flags (W, F, 2)), for display
 
     def reset(self) -> None:
@@ -27,4 +33,8 @@ class PolicyController:
     def act(self, m: Measurements) -> np.ndarray:
         ob = self.observer.observe(m)
         self.cylinders = (ob.cylinders, ob.avoid)
-        return self.policy(ob.obs)
+        out = self.policy(ob.obs)
+        channel, octaves, residual_scale = self.policy.gain
+        if channel == "none":
+            return out
+        return gain_inputs(out, self.observer.base, self.limits, channel, octaves, residual_scale)

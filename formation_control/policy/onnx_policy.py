@@ -2,7 +2,8 @@
 
 A model directory holds ``actor.onnx`` and ``policy.json`` (written by the trainer's export):
 the observation layout version and width the actor was trained on, and the action mapping
-(the ONNX graph already outputs [a m/s^2, beta rad/s^2] within the limits named there).
+(the ONNX graph already outputs [a m/s^2, beta rad/s^2] within the limits named there; a gain
+policy's outputs u, which ``PolicyController`` maps through its base, ``policy/gain.py``).
 """
 
 from __future__ import annotations
@@ -14,6 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from formation_control.avoidance.observation import OBS_LAYOUT_VERSION, obs_width
+from formation_control.policy.gain import GAIN_CHANNELS, actor_outputs
 from formation_control.policy.observer import observation_params
 
 POLICY_FORMAT = "formation_control.policy/1"
@@ -50,6 +52,11 @@ def read_policy_config(model_dir: str | Path) -> dict:
         raise ModelError(f"{path}: format '{config['format']}' is not '{POLICY_FORMAT}'")
     if config["action"]["head"] not in HEADS:
         raise ModelError(f"{path}: action.head '{config['action']['head']}' is not one of {HEADS}")
+    gain = config["action"].get("gain_channel", "none")  # models before gain policies: none
+    if gain not in GAIN_CHANNELS:
+        raise ModelError(f"{path}: action.gain_channel '{gain}' is not one of {GAIN_CHANNELS}")
+    if gain != "none" and config["observation"].get("base") != BASE_CONTROLLER:
+        raise ModelError(f"{path}: a gain policy acts through '{BASE_CONTROLLER}' as its base")
     return config
 
 
@@ -118,14 +125,29 @@ def params_problem(trained: dict, ours: dict) -> str | None:
     return None
 
 
-def actor_metadata(head: str, residual_scale: float) -> dict[str, str]:
+def actor_metadata(head: str, residual_scale: float, gain_channel: str) -> dict[str, str]:
     """What the exporter writes into actor.onnx's metadata and the loader compares with
     policy.json's ``action``."""
-    return {"head": head, "residual_scale": repr(float(residual_scale))}
+    return {
+        "head": head,
+        "residual_scale": repr(float(residual_scale)),
+        "gain_channel": gain_channel,
+    }
+
+
+def gain_of(config: dict) -> tuple[str, float, float]:
+    """(gain_channel, gain_octaves, residual_scale) of a policy.json (older models: no gain)."""
+    action = config["action"]
+    return (
+        action.get("gain_channel", "none"),
+        float(action.get("gain_octaves", 1.0)),
+        float(action.get("residual_scale", 0.0)),
+    )
 
 
 class OnnxPolicy:
-    """obs (N, D) float32 -> [a, beta] (N, 2), one ONNX Runtime session on one thread."""
+    """obs (N, D) float32 -> [a, beta] (N, 2) (a gain policy's: u (N, n)), one ONNX Runtime
+    session on one thread."""
 
     def __init__(self, model_dir: str | Path, a_max_mps2: float, beta_max_radps2: float) -> None:
         import onnxruntime as ort
@@ -146,8 +168,9 @@ class OnnxPolicy:
         stamped = self.session.get_modelmeta().custom_metadata_map  # {} before the stamp
         action = self.config["action"]
         # models exported before residual policies say no residual_scale: theirs is 0
-        scale = action.get("residual_scale", 0.0)
-        for key, said in actor_metadata(action["head"], scale).items():
+        self.gain = gain_of(self.config)  # (channel, octaves, residual scale)
+        said_meta = actor_metadata(action["head"], self.gain[2], self.gain[0])
+        for key, said in said_meta.items():
             if key in stamped and stamped[key] != said:
                 raise ModelError(
                     f"{path} was exported with {key} {stamped[key]}, "
@@ -162,8 +185,9 @@ class OnnxPolicy:
         self.base: str | None = self.config["observation"].get(
             "base"
         )  # a residual policy's base controller
+        self.n_out = 2 if self.gain[0] == "none" else actor_outputs(self.gain[0], "tanh")
 
     def __call__(self, obs: np.ndarray) -> np.ndarray:
         flat = np.ascontiguousarray(obs.reshape(-1, self.width), dtype=np.float32)
         (out,) = self.session.run(None, {self.input_name: flat})
-        return out.reshape(*obs.shape[:-1], 2).astype(np.float64)
+        return out.reshape(*obs.shape[:-1], self.n_out).astype(np.float64)

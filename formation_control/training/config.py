@@ -10,6 +10,7 @@ from dataclasses import asdict, dataclass, field, replace
 
 from formation_control.avoidance.costs import COSTS
 from formation_control.avoidance.observation import E_OBS_MAX_M
+from formation_control.policy.gain import actor_outputs
 from formation_control.profiles import NOISE_PROFILES, parse_cell
 from sim_world.params import spec
 
@@ -124,6 +125,14 @@ class DDPGConfig:
         0.0,
         2.0,
     )
+    gain_channel: str = spec(
+        "none",
+        "Gain policy: the actor chooses stream-controller's k_stream per step, alone (only) or "
+        "beside the residual (add); none = it outputs the action (policy/gain.py)",
+    )
+    gain_octaves: float = spec(
+        1.0, "Gain policy: k_stream = the default x 2^(octaves x u), u in [-1, 1]", 0.0, 4.0
+    )
     actor_lr: float = spec(1e-4, "Actor learning rate, Adam (paper)", 0.0, 1.0)
     critic_lr: float = spec(1e-3, "Critic learning rate, Adam (paper)", 0.0, 1.0)
     batch_size: int = spec(1024, "Minibatch of follower transitions (paper)", 1, 10**6)
@@ -181,6 +190,12 @@ class DDPGConfig:
             raise ValueError(
                 "a residual actor (residual_scale > 0) and the base block in the observation "
                 "(env.base) go together"
+            )
+        actor_outputs(self.gain_channel, self.head)  # a known channel
+        if self.gain_channel != "none" and not self.env.base:
+            raise ValueError(
+                "a gain policy (gain_channel add or only) acts through its base controller: "
+                "it needs the robust recipe's base block (env.base)"
             )
         if not self.hidden or min(self.hidden) < 1:
             raise ValueError(f"hidden layers need at least one unit each, got {self.hidden}")

@@ -23,7 +23,19 @@ from formation_control.training.torch_policy import TORCH_FILE
 from sim_world.params import WorldParams
 
 
-def action_mapping(head: str, residual_scale: float) -> str:
+def action_mapping(head: str, residual_scale: float, gain_channel: str = "none") -> str:
+    if gain_channel == "only":
+        return (
+            "[a, beta] = clip(b_k, -1, 1) [a_max, beta_max], b_k = stream-controller's "
+            "normalised action with k_stream = default x 2^(gain_octaves u0), u = tanh(z) "
+            "(policy/gain.py)"
+        )
+    if gain_channel == "add":
+        return (
+            f"[a, beta] = clip(b_k + {residual_scale:g} (u0, u1), -1, 1) [a_max, beta_max], "
+            "b_k = stream-controller's normalised action with k_stream = default x "
+            "2^(gain_octaves u2), u = tanh(z) (policy/gain.py)"
+        )
     if head == "softmax":
         return "a = (2 u0 - 1) a_max, beta = (u1 - u2) beta_max, u = softmax(z)"
     if residual_scale > 0.0:
@@ -34,8 +46,14 @@ def action_mapping(head: str, residual_scale: float) -> str:
     return "a = tanh(z0) a_max, beta = tanh(z1) beta_max"
 
 
-def policy_config(actor: Actor, world: WorldParams, training: dict, command: str) -> dict:
+def policy_config(
+    actor: Actor, world: WorldParams, training: dict, command: str, gain_octaves: float
+) -> dict:
     base = BASE_CONTROLLER if actor.residual_scale > 0.0 else None
+    gain = actor.gain_channel != "none"
+    outputs = ["a_mps2", "beta_radps2"]
+    if gain:
+        outputs = ["u_a", "u_beta", "u_gain"] if actor.gain_channel == "add" else ["u_gain"]
     return {
         "format": POLICY_FORMAT,
         "observation": {
@@ -47,14 +65,16 @@ def policy_config(actor: Actor, world: WorldParams, training: dict, command: str
             "params": observation_params(),
         },
         "action": {
-            "outputs": ["a_mps2", "beta_radps2"],
+            "outputs": outputs,
             "head": actor.head,
             "residual_scale": actor.residual_scale,
-            "mapping": action_mapping(actor.head, actor.residual_scale),
+            "gain_channel": actor.gain_channel,
+            "gain_octaves": gain_octaves,
+            "mapping": action_mapping(actor.head, actor.residual_scale, actor.gain_channel),
             "a_max_mps2": world.a_max_mps2,
             "beta_max_radps2": world.beta_max_radps2,
         },
-        "onnx": {"file": MODEL_FILE, "input": "obs", "output": "action"},
+        "onnx": {"file": MODEL_FILE, "input": "obs", "output": "u" if gain else "action"},
         "training": training,
         "command": command,
     }
@@ -66,7 +86,9 @@ def stamp_actor(path: Path, actor: Actor) -> None:
     import onnx
 
     model = onnx.load(str(path))
-    onnx.helper.set_model_props(model, actor_metadata(actor.head, actor.residual_scale))
+    onnx.helper.set_model_props(
+        model, actor_metadata(actor.head, actor.residual_scale, actor.gain_channel)
+    )
     onnx.save(model, str(path))
 
 
@@ -80,6 +102,7 @@ def save_torch_actor(path: Path, actor: Actor, width: int) -> None:
             "hidden": hidden,
             "head": actor.head,
             "residual_scale": actor.residual_scale,
+            "gain_channel": actor.gain_channel,
         },
         path,
     )
@@ -92,11 +115,16 @@ def export_policy(
     training: dict,
     command: str,
     rng: np.random.Generator,
+    gain_octaves: float = 1.0,
 ) -> float:
     """Write actor.onnx, policy.json and actor.pt (the same actor for the torch runtime) to
-    ``out_dir``; return max |ONNX - torch| over random observations."""
+    ``out_dir``; return max |ONNX - torch| over random observations (of a gain actor: of u)."""
     out_dir.mkdir(parents=True, exist_ok=True)
-    scaled = ScaledActor(actor, world.a_max_mps2, world.beta_max_radps2).eval()
+    scaled = (
+        ScaledActor(actor, world.a_max_mps2, world.beta_max_radps2)
+        if actor.gain_channel == "none"
+        else actor
+    ).eval()
     width = obs_width(N_NEIGHBOURS, actor.residual_scale > 0.0)
     example = torch.zeros(2, width)
     torch.onnx.export(
@@ -104,14 +132,14 @@ def export_policy(
         (example,),
         str(out_dir / MODEL_FILE),
         input_names=["obs"],
-        output_names=["action"],
+        output_names=["action" if actor.gain_channel == "none" else "u"],
         dynamic_shapes={"obs": {0: torch.export.Dim("batch")}},
         external_data=False,
         verbose=False,
     )
     stamp_actor(out_dir / MODEL_FILE, actor)
     save_torch_actor(out_dir / TORCH_FILE, actor, width)
-    config = policy_config(actor, world, training, command)
+    config = policy_config(actor, world, training, command, gain_octaves)
     (out_dir / CONFIG_FILE).write_text(json.dumps(config, indent=2) + "\n")
     obs = rng.normal(0.0, 2.0, size=(256, width)).astype(np.float32)
     with torch.no_grad():

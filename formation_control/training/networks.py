@@ -8,7 +8,11 @@ The actor outputs a normalised action in [-1, 1]^2, (a / a_max, beta / beta_max)
 A residual actor (``residual_scale`` s > 0, tanh head) outputs clip(b + s tanh(z), -1, 1), b the
 base controller's normalised action (the observation's last two entries); its last layer starts
 at zero, so before training it acts exactly as the base controller.
-``ScaledActor`` multiplies by the limits; that is the graph exported to ONNX.
+A gain actor (``gain_channel`` add or only, ``policy/gain.py``) outputs u = tanh(z), 3 or 1
+values, which the controller maps to [a, beta] through ``stream-controller``'s law; its last
+layer starts at zero too (u = 0 is the base controller), and u is what its critic scores.
+``ScaledActor`` multiplies by the limits; that is the graph exported to ONNX (a gain actor's is
+the actor itself: the mapping needs the base controller, outside the graph).
 """
 
 from __future__ import annotations
@@ -16,6 +20,7 @@ from __future__ import annotations
 import torch
 from torch import nn
 
+from formation_control.policy.gain import actor_outputs
 from formation_control.policy.onnx_policy import HEADS
 
 
@@ -30,7 +35,12 @@ def mlp(n_in: int, hidden: tuple[int, ...], n_out: int) -> nn.Sequential:
 
 class Actor(nn.Module):
     def __init__(
-        self, obs_width: int, hidden: tuple[int, ...], head: str, residual_scale: float = 0.0
+        self,
+        obs_width: int,
+        hidden: tuple[int, ...],
+        head: str,
+        residual_scale: float = 0.0,
+        gain_channel: str = "none",
     ) -> None:
         super().__init__()
         if head not in HEADS:
@@ -41,8 +51,11 @@ class Actor(nn.Module):
             )
         self.head, self.residual_scale = head, float(residual_scale)
         self.obs_width = obs_width  # an asymmetric critic's inputs follow in the replay rows
-        self.net = mlp(obs_width, hidden, 3 if head == "softmax" else 2)
-        if self.residual_scale > 0.0:
+        if gain_channel != "none" and head != "tanh":
+            raise ValueError("a gain actor needs the tanh head")
+        self.gain_channel = gain_channel
+        self.net = mlp(obs_width, hidden, actor_outputs(gain_channel, head))
+        if self.residual_scale > 0.0 or gain_channel != "none":
             nn.init.zeros_(self.net[-1].weight)
             nn.init.zeros_(self.net[-1].bias)
 
@@ -50,8 +63,12 @@ class Actor(nn.Module):
         return self.act_and_residual(obs)[0]
 
     def act_and_residual(self, obs: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
-        """The normalised action and, for a residual actor, tanh(z) (else zeros)."""
+        """The normalised action and, for a residual actor, tanh(z) (else zeros); a gain actor's
+        action is u = tanh(z) (``policy/gain.py``), all of it residual."""
         z = self.net(obs)
+        if self.gain_channel != "none":
+            u = torch.tanh(z)
+            return u, u
         if self.head == "tanh":
             r = torch.tanh(z)
             if self.residual_scale > 0.0:
@@ -65,9 +82,9 @@ class Actor(nn.Module):
 class Critic(nn.Module):
     """Q(o, a_n) for one follower (o with the privileged inputs of an asymmetric critic)."""
 
-    def __init__(self, obs_width: int, hidden: tuple[int, ...]) -> None:
+    def __init__(self, obs_width: int, hidden: tuple[int, ...], n_action: int = 2) -> None:
         super().__init__()
-        self.net = mlp(obs_width + 2, hidden, 1)
+        self.net = mlp(obs_width + n_action, hidden, 1)
 
     def forward(self, obs: torch.Tensor, action: torch.Tensor) -> torch.Tensor:
         return self.net(torch.cat([obs, action], dim=-1)).squeeze(-1)

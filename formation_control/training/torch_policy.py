@@ -19,6 +19,7 @@ from formation_control.policy.onnx_policy import (
     CONFIG_FILE,
     ModelError,
     check_compatible,
+    gain_of,
     read_policy_config,
 )
 
@@ -26,7 +27,8 @@ TORCH_FILE = "actor.pt"
 
 
 class TorchPolicy:
-    """obs (N, D) float32 -> [a, beta] (N, 2), the torch actor on one thread."""
+    """obs (N, D) float32 -> [a, beta] (N, 2) (a gain policy's: u (N, n)), the torch actor on
+    one thread."""
 
     def __init__(self, model_dir: str | Path, a_max_mps2: float, beta_max_radps2: float) -> None:
         self.config = read_policy_config(model_dir)
@@ -47,27 +49,42 @@ class TorchPolicy:
         try:
             saved = torch.load(path, weights_only=True)
             actor = Actor(
-                saved["obs_width"], tuple(saved["hidden"]), saved["head"], saved["residual_scale"]
+                saved["obs_width"],
+                tuple(saved["hidden"]),
+                saved["head"],
+                saved["residual_scale"],
+                saved.get("gain_channel", "none"),  # actors saved before gain policies: none
             )
             actor.load_state_dict(saved["state_dict"])
         except (KeyError, RuntimeError, ValueError, TypeError, pickle.UnpicklingError) as exc:
             raise ModelError(f"cannot load {path}: {str(exc).splitlines()[0]}") from None
         action = self.config["action"]
-        said = (action["head"], float(action.get("residual_scale", 0.0)))
-        if saved["head"] != said[0] or not math.isclose(saved["residual_scale"], said[1]):
+        self.gain = gain_of(self.config)  # (channel, octaves, residual scale)
+        said = (action["head"], self.gain[2], self.gain[0])
+        if (
+            saved["head"] != said[0]
+            or not math.isclose(saved["residual_scale"], said[1])
+            or actor.gain_channel != said[2]
+        ):
             raise ModelError(
                 f"{path} holds a {saved['head']} actor of residual scale "
-                f"{saved['residual_scale']}, but {CONFIG_FILE} says {said[0]}, {said[1]}"
+                f"{saved['residual_scale']} and gain channel {actor.gain_channel}, but "
+                f"{CONFIG_FILE} says {', '.join(map(str, said))}"
             )
         self.width = self.config["observation"]["width"]
         if saved["obs_width"] != self.width:
             raise ModelError(f"{path} takes {saved['obs_width']} inputs, its config {self.width}")
         self.base: str | None = self.config["observation"].get("base")
         self.torch = torch
-        self.net = ScaledActor(actor, action["a_max_mps2"], action["beta_max_radps2"]).eval()
+        self.net = (
+            ScaledActor(actor, action["a_max_mps2"], action["beta_max_radps2"])
+            if actor.gain_channel == "none"
+            else actor
+        ).eval()
+        self.n_out = 2 if actor.gain_channel == "none" else actor.net[-1].out_features
 
     def __call__(self, obs: np.ndarray) -> np.ndarray:
         flat = np.ascontiguousarray(obs.reshape(-1, self.width), dtype=np.float32)
         with self.torch.no_grad():
             out = self.net(self.torch.from_numpy(flat)).numpy()
-        return out.reshape(*obs.shape[:-1], 2).astype(np.float64)
+        return out.reshape(*obs.shape[:-1], self.n_out).astype(np.float64)

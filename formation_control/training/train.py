@@ -30,6 +30,7 @@ import torch
 from torch import nn
 from tqdm import tqdm
 
+from formation_control.policy.gain import actor_outputs, gain_inputs
 from formation_control.profiles import cell_params
 from formation_control.training import checkpoint
 from formation_control.training.buffer import ReplayBuffer
@@ -159,6 +160,24 @@ def td3_update(
     return critic_loss.item(), actor_loss.item(), q1.mean().item()
 
 
+def action_width(cfg: DDPGConfig) -> int:
+    """What the actor outputs, the replay stores and the critic scores: the normalised action,
+    or a gain actor's u."""
+    return 2 if cfg.gain_channel == "none" else actor_outputs(cfg.gain_channel, cfg.head)
+
+
+def to_inputs(
+    cfg: DDPGConfig, env: FormationVecEnv, act: np.ndarray, limits: np.ndarray
+) -> np.ndarray:
+    """The actor's output (W, F, n) -> [a, beta] in SI units (W, F, 2); a gain actor's through
+    the base controller that made this step's observation."""
+    if cfg.gain_channel == "none":
+        return act * limits
+    return gain_inputs(
+        act, env.observer.base, limits, cfg.gain_channel, cfg.gain_octaves, cfg.residual_scale
+    )
+
+
 def episode_stats(env: FormationVecEnv) -> dict:
     """Fresh sums of one training episode, for its log row (its profile: what reset drew)."""
     return {
@@ -186,7 +205,7 @@ def validate(cfg: DDPGConfig, actor: Actor, world: WorldParams) -> list[dict[str
         for _ in range(cfg.val_steps):
             with torch.no_grad():
                 act = actor(torch.from_numpy(obs)).numpy().astype(np.float64)
-            obs, reward, _, _, info = env.step(act * limits)
+            obs, reward, _, _, info = env.step(to_inputs(cfg, env, act, limits))
             reward_sum += reward.mean()
             err_sum += info["tracking_error_m"].mean()
             contact_sum += info["contact"].mean()
@@ -258,17 +277,20 @@ def train(
         (out / "config.json").write_text(json.dumps(run_config, indent=2) + "\n")
 
     env = FormationVecEnv(world, cfg.env, cfg.seed, privileged=cfg.privileged_critic)
-    width, shape = env.obs_width, (env.n_worlds, env.n_followers, 2)
+    n_act = action_width(cfg)
+    width, shape = env.obs_width, (env.n_worlds, env.n_followers, n_act)
     row_width = width + (PRIVILEGED_WIDTH if cfg.privileged_critic else 0)  # replay, critic
     actor, critic = (
-        Actor(width, cfg.hidden, cfg.head, cfg.residual_scale),
-        Critic(row_width, cfg.hidden),
+        Actor(width, cfg.hidden, cfg.head, cfg.residual_scale, cfg.gain_channel),
+        Critic(row_width, cfg.hidden, n_act),
     )
-    critics = (critic, Critic(row_width, cfg.hidden)) if cfg.algorithm == "td3" else (critic,)
+    critics = (
+        (critic, Critic(row_width, cfg.hidden, n_act)) if cfg.algorithm == "td3" else (critic,)
+    )
     actor_t, critics_t = copy.deepcopy(actor), tuple(copy.deepcopy(c) for c in critics)
     opt_a = torch.optim.Adam(actor.parameters(), lr=cfg.actor_lr)
     opt_c = torch.optim.Adam([p for c in critics for p in c.parameters()], lr=cfg.critic_lr)
-    buffer = ReplayBuffer(cfg.buffer_size, row_width, 2)
+    buffer = ReplayBuffer(cfg.buffer_size, row_width, n_act)
     limits = np.array([world.a_max_mps2, world.beta_max_radps2])
     modules = {
         "actor": actor,
@@ -345,15 +367,17 @@ def train(
         for step in bar:
             if (
                 step < cfg.learning_starts
-            ):  # random actions (a residual actor: random residuals on its base)
+            ):  # random actions (a residual actor: random residuals on its base; a gain actor: u)
                 act = rng.uniform(-1.0, 1.0, shape)
-                if cfg.residual_scale > 0.0:
+                if cfg.residual_scale > 0.0 and cfg.gain_channel == "none":
                     act = np.clip(obs[..., -2:] + cfg.residual_scale * act, -1.0, 1.0)
             else:
                 with torch.no_grad():
                     act = actor(torch.from_numpy(obs)).numpy().astype(np.float64)
                 act = np.clip(act + rng.normal(0.0, cfg.exploration_std, shape), -1.0, 1.0)
-            next_obs, reward, terminated, truncated, info = env.step(act * limits)
+            next_obs, reward, terminated, truncated, info = env.step(
+                to_inputs(cfg, env, act, limits)
+            )
             stored, stored_next = obs, info.get("final_obs", next_obs)
             if cfg.privileged_critic:
                 stored = np.concatenate([obs, privileged], axis=-1)
@@ -363,7 +387,7 @@ def train(
                 )
             buffer.add(
                 stored.reshape(-1, row_width),
-                act.reshape(-1, 2),
+                act.reshape(-1, n_act),
                 reward.ravel(),
                 stored_next.reshape(-1, row_width),
                 terminated.ravel(),
@@ -444,6 +468,12 @@ def train(
     if best["episode"] > 0:
         actor.load_state_dict(best["actor"])
     diff = export_policy(
-        actor, world, out, training, command, np.random.default_rng([cfg.seed, 2])
+        actor,
+        world,
+        out,
+        training,
+        command,
+        np.random.default_rng([cfg.seed, 2]),
+        cfg.gain_octaves,
     )
     return {**training, "export_max_abs_diff": diff}

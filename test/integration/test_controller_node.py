@@ -188,16 +188,20 @@ def commands_of(runtime: str, model: Path) -> np.ndarray:
     return np.array([[m.accel.linear.x, m.accel.angular.z] for m in drive])
 
 
-def test_torch_actor_commands_what_the_onnx_actor_does(tmp_path):
+@pytest.mark.parametrize("gain_channel", ["none", "add"])
+def test_torch_actor_commands_what_the_onnx_actor_does(tmp_path, gain_channel):
     """``actor_runtime: torch`` runs the trainer's network from actor.pt: the same commands as
-    the ONNX actor of the same export (a residual that moves the base's action)."""
+    the ONNX actor of the same export (a residual that moves the base's action; and a gain
+    policy's, through its base controller in the node)."""
     torch = pytest.importorskip("torch")
     from formation_control.avoidance.observation import obs_width
     from formation_control.training.export import export_policy
     from formation_control.training.networks import Actor
 
     torch.manual_seed(5)
-    actor = Actor(obs_width(3, base=True), (64, 128, 128), "tanh", residual_scale=0.5)
+    actor = Actor(
+        obs_width(3, base=True), (64, 128, 128), "tanh", 0.5, gain_channel=gain_channel
+    )
     torch.nn.init.normal_(actor.net[-1].weight, std=0.2)
     export_policy(actor, WorldParams(), tmp_path, {}, "test", np.random.default_rng(0))
     onnx_cmds, torch_cmds = commands_of("onnx", tmp_path), commands_of("torch", tmp_path)

@@ -172,3 +172,31 @@ def test_residual_observer_base_block_is_stream_controllers_action(backend):
         mixed += avoiding.any() and not avoiding.all()
         world.step(u)
     assert mixed > 0
+
+
+def test_act_with_gain_reruns_the_last_step_with_other_gains_and_steps_nothing():
+    """k_stream = the default everywhere gives act's own inputs; another k changes the
+    inputs of avoiding followers only; and a run that asks act_with_gain every step is the run
+    that never asks (nothing of the controller is stepped by it)."""
+    params = WorldParams(obstacles_min=6, obstacles_max=10)
+    runs = []
+    for probe in (False, True):
+        world = World(params, [11, 12])
+        ctl = controller_factory("stream-controller", params)(FormationSetup.of_world(world))
+        ctl.reset()
+        inputs, changed, avoided = [], 0, 0
+        for _ in range(300):
+            u = ctl.act(world.measure())
+            if probe:
+                k0 = np.full(u.shape[:2], ctl.gains.k_stream)
+                assert np.array_equal(ctl.act_with_gain(k0), u)
+                other = ctl.act_with_gain(2.0 * k0)
+                avoiding = ctl.avoidance.avoid.any(axis=-1)
+                assert np.array_equal(other[~avoiding], u[~avoiding])
+                changed += int(np.any(other[avoiding] != u[avoiding]))
+                avoided += int(avoiding.any())
+            inputs.append(u)
+            world.step(u)
+        runs.append(np.array(inputs))
+    assert np.array_equal(runs[0], runs[1])
+    assert avoided > 20 and changed > avoided // 2

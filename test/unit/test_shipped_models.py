@@ -117,10 +117,13 @@ def test_the_recorded_command_gives_the_recorded_config(cost):
 
 
 # Settings added after the shipped policies were trained, at the defaults that reproduce the
-# loop they ran (DDPG; the other three are TD3's alone)
+# loop they ran (DDPG, no gain channel; the other three are TD3's alone, the octaves a gain
+# channel's)
 ADDED_SINCE = {
     "algorithm": "ddpg",
     "privileged_critic": False,
+    "gain_channel": "none",
+    "gain_octaves": 1.0,
     "policy_delay": 2,
     "target_noise_std": 0.2,
     "target_noise_clip": 0.5,

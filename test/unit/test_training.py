@@ -443,3 +443,57 @@ def test_an_asymmetric_critic_sees_more_than_the_actor(tmp_path):
         WorldParams(), controller_factory(str(tmp_path), WorldParams()), [0], 20
     )
     assert np.isfinite(metrics.result()["tracking_error_m"])
+
+
+@pytest.mark.parametrize("channel", ["only", "add"])
+def test_gain_policy_starts_as_its_base_controller(tmp_path, channel):
+    """u = 0 is stream-controller's own k_stream (and no residual): exactly the base."""
+    actor = Actor(RESIDUAL_WIDTH, (64, 128, 128), "tanh", 0.5, gain_channel=channel)
+    export_policy(actor, WorldParams(), tmp_path, {}, "test", np.random.default_rng(0), 1.5)
+    config = json.loads((tmp_path / "policy.json").read_text())
+    assert config["action"]["gain_channel"] == channel and config["action"]["gain_octaves"] == 1.5
+    assert len(config["action"]["outputs"]) == (1 if channel == "only" else 3)
+    params = WorldParams(noise_scale=0.0, lidar_noise_std_m=0.0)
+    ours, _ = run_episodes(params, controller_factory(str(tmp_path), params), [3, 4], 150)
+    base, _ = run_episodes(params, controller_factory("stream-controller", params), [3, 4], 150)
+    assert ours.result() == pytest.approx(base.result(), rel=1e-6)
+
+
+def test_gain_policy_runs_the_same_through_onnx_and_torch_and_moves_k(tmp_path):
+    torch.manual_seed(5)
+    actor = Actor(RESIDUAL_WIDTH, (64, 128, 128), "tanh", 0.5, gain_channel="only")
+    torch.nn.init.normal_(actor.net[-1].weight, std=0.1)
+    torch.nn.init.constant_(actor.net[-1].bias, 0.8)  # k_stream well above the default
+    diff = export_policy(actor, WorldParams(), tmp_path, {}, "test", np.random.default_rng(0))
+    assert diff < 1e-5
+    limits = WorldParams().a_max_mps2, WorldParams().beta_max_radps2
+    obs = np.random.default_rng(1).normal(0, 3, (100, RESIDUAL_WIDTH)).astype(np.float32)
+    u_onnx, u_torch = OnnxPolicy(tmp_path, *limits)(obs), TorchPolicy(tmp_path, *limits)(obs)
+    assert u_onnx.shape == (100, 1) and np.allclose(u_onnx, u_torch, atol=1e-5)
+    params = WorldParams()
+    runs = [
+        run_episodes(params, controller_factory(str(tmp_path), params, runtime=r), [3], 300)[0]
+        for r in ("onnx", "torch")
+    ]
+    assert runs[0].result() == pytest.approx(runs[1].result(), rel=1e-3, abs=1e-6)
+    base, _ = run_episodes(params, controller_factory("stream-controller", params), [3], 300)
+    assert runs[0].result()["tracking_error_m"] != base.result()["tracking_error_m"]
+
+
+def test_smoke_gain_training_exports_a_gain_policy(tmp_path):
+    train(replace(TINY, gain_channel="only", gain_octaves=1.5), tmp_path, progress=False)
+    config = json.loads((tmp_path / "policy.json").read_text())
+    assert config["action"]["gain_channel"] == "only" and config["onnx"]["output"] == "u"
+    saved = torch.load(tmp_path / "checkpoint.pt")
+    assert saved["critic"]["net.0.weight"].shape[1] == RESIDUAL_WIDTH + 1  # scores u
+    metrics, _ = run_episodes(
+        WorldParams(), controller_factory(str(tmp_path), WorldParams()), [0], 20
+    )
+    assert np.isfinite(metrics.result()["tracking_error_m"])
+
+
+def test_gain_channel_is_checked():
+    with pytest.raises(ValueError, match="gain channel must be one of none, add, only"):
+        replace(TINY, gain_channel="k")
+    with pytest.raises(ValueError, match="needs the robust recipe's base block"):
+        replace(recipe("paper"), gain_channel="only")
