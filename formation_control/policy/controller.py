@@ -6,16 +6,16 @@ from typing import Protocol
 
 import numpy as np
 
-from formation_control.policy.gain import gain_inputs
+from formation_control.policy.gain import GainMapping
 from formation_control.policy.observer import Observer
 from sim_world.sensing import Measurements
 
 
 class Actor(Protocol):
     """``OnnxPolicy`` or ``TorchPolicy``: obs (..., D) -> [a, beta] (..., 2), or a gain
-    policy's u (..., n); ``gain`` = (channel, octaves, residual scale)."""
+    policy's u (..., n), which ``gain`` maps to [a, beta]."""
 
-    gain: tuple[str, float, float]
+    gain: GainMapping
 
     def __call__(self, obs: np.ndarray) -> np.ndarray: ...
 
@@ -34,7 +34,6 @@ class PolicyController:
         ob = self.observer.observe(m)
         self.cylinders = (ob.cylinders, ob.avoid)
         out = self.policy(ob.obs)
-        channel, octaves, residual_scale = self.policy.gain
-        if channel == "none":
+        if self.policy.gain.channel == "none":
             return out
-        return gain_inputs(out, self.observer.base, self.limits, channel, octaves, residual_scale)
+        return self.policy.gain.inputs(out, self.observer.base, self.limits)

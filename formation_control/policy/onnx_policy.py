@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from formation_control.avoidance.observation import OBS_LAYOUT_VERSION, obs_width
-from formation_control.policy.gain import GAIN_CHANNELS, actor_outputs
+from formation_control.policy.gain import GAIN_CHANNELS, GainMapping, actor_outputs
 from formation_control.policy.observer import observation_params
 
 POLICY_FORMAT = "formation_control.policy/1"
@@ -135,13 +135,14 @@ def actor_metadata(head: str, residual_scale: float, gain_channel: str) -> dict[
     }
 
 
-def gain_of(config: dict) -> tuple[str, float, float]:
-    """(gain_channel, gain_octaves, residual_scale) of a policy.json (older models: no gain)."""
+def gain_of(config: dict) -> GainMapping:
+    """The output mapping a policy.json describes (models before gain policies: none)."""
     action = config["action"]
-    return (
+    return GainMapping(
         action.get("gain_channel", "none"),
         float(action.get("gain_octaves", 1.0)),
         float(action.get("residual_scale", 0.0)),
+        bool(action.get("gain_one_sided", False)),
     )
 
 
@@ -168,8 +169,8 @@ class OnnxPolicy:
         stamped = self.session.get_modelmeta().custom_metadata_map  # {} before the stamp
         action = self.config["action"]
         # models exported before residual policies say no residual_scale: theirs is 0
-        self.gain = gain_of(self.config)  # (channel, octaves, residual scale)
-        said_meta = actor_metadata(action["head"], self.gain[2], self.gain[0])
+        self.gain = gain_of(self.config)
+        said_meta = actor_metadata(action["head"], self.gain.residual_scale, self.gain.channel)
         for key, said in said_meta.items():
             if key in stamped and stamped[key] != said:
                 raise ModelError(
@@ -185,7 +186,7 @@ class OnnxPolicy:
         self.base: str | None = self.config["observation"].get(
             "base"
         )  # a residual policy's base controller
-        self.n_out = 2 if self.gain[0] == "none" else actor_outputs(self.gain[0], "tanh")
+        self.n_out = 2 if self.gain.channel == "none" else actor_outputs(self.gain.channel, "tanh")
 
     def __call__(self, obs: np.ndarray) -> np.ndarray:
         flat = np.ascontiguousarray(obs.reshape(-1, self.width), dtype=np.float32)

@@ -133,6 +133,11 @@ class DDPGConfig:
     gain_octaves: float = spec(
         1.0, "Gain policy: k_stream = the default x 2^(octaves x u), u in [-1, 1]", 0.0, 4.0
     )
+    gain_one_sided: bool = spec(
+        False,
+        "Gain policy: k_stream never below the default (u clipped at 0 from below): the actor "
+        "can only add to the base's push, never take from it",
+    )
     actor_lr: float = spec(1e-4, "Actor learning rate, Adam (paper)", 0.0, 1.0)
     critic_lr: float = spec(1e-3, "Critic learning rate, Adam (paper)", 0.0, 1.0)
     batch_size: int = spec(1024, "Minibatch of follower transitions (paper)", 1, 10**6)

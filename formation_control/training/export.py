@@ -27,14 +27,14 @@ def action_mapping(head: str, residual_scale: float, gain_channel: str = "none")
     if gain_channel == "only":
         return (
             "[a, beta] = clip(b_k, -1, 1) [a_max, beta_max], b_k = stream-controller's "
-            "normalised action with k_stream = default x 2^(gain_octaves u0), u = tanh(z) "
-            "(policy/gain.py)"
+            "normalised action with k_stream = default x 2^(gain_octaves u0), u0 >= 0 if "
+            "gain_one_sided, u = tanh(z) (policy/gain.py)"
         )
     if gain_channel == "add":
         return (
             f"[a, beta] = clip(b_k + {residual_scale:g} (u0, u1), -1, 1) [a_max, beta_max], "
             "b_k = stream-controller's normalised action with k_stream = default x "
-            "2^(gain_octaves u2), u = tanh(z) (policy/gain.py)"
+            "2^(gain_octaves u2), u2 >= 0 if gain_one_sided, u = tanh(z) (policy/gain.py)"
         )
     if head == "softmax":
         return "a = (2 u0 - 1) a_max, beta = (u1 - u2) beta_max, u = softmax(z)"
@@ -47,7 +47,12 @@ def action_mapping(head: str, residual_scale: float, gain_channel: str = "none")
 
 
 def policy_config(
-    actor: Actor, world: WorldParams, training: dict, command: str, gain_octaves: float
+    actor: Actor,
+    world: WorldParams,
+    training: dict,
+    command: str,
+    gain_octaves: float,
+    gain_one_sided: bool,
 ) -> dict:
     base = BASE_CONTROLLER if actor.residual_scale > 0.0 else None
     gain = actor.gain_channel != "none"
@@ -70,6 +75,7 @@ def policy_config(
             "residual_scale": actor.residual_scale,
             "gain_channel": actor.gain_channel,
             "gain_octaves": gain_octaves,
+            "gain_one_sided": gain_one_sided,
             "mapping": action_mapping(actor.head, actor.residual_scale, actor.gain_channel),
             "a_max_mps2": world.a_max_mps2,
             "beta_max_radps2": world.beta_max_radps2,
@@ -116,6 +122,7 @@ def export_policy(
     command: str,
     rng: np.random.Generator,
     gain_octaves: float = 1.0,
+    gain_one_sided: bool = False,
 ) -> float:
     """Write actor.onnx, policy.json and actor.pt (the same actor for the torch runtime) to
     ``out_dir``; return max |ONNX - torch| over random observations (of a gain actor: of u)."""
@@ -139,7 +146,7 @@ def export_policy(
     )
     stamp_actor(out_dir / MODEL_FILE, actor)
     save_torch_actor(out_dir / TORCH_FILE, actor, width)
-    config = policy_config(actor, world, training, command, gain_octaves)
+    config = policy_config(actor, world, training, command, gain_octaves, gain_one_sided)
     (out_dir / CONFIG_FILE).write_text(json.dumps(config, indent=2) + "\n")
     obs = rng.normal(0.0, 2.0, size=(256, width)).astype(np.float32)
     with torch.no_grad():

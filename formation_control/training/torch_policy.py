@@ -59,8 +59,8 @@ class TorchPolicy:
         except (KeyError, RuntimeError, ValueError, TypeError, pickle.UnpicklingError) as exc:
             raise ModelError(f"cannot load {path}: {str(exc).splitlines()[0]}") from None
         action = self.config["action"]
-        self.gain = gain_of(self.config)  # (channel, octaves, residual scale)
-        said = (action["head"], self.gain[2], self.gain[0])
+        self.gain = gain_of(self.config)
+        said = (action["head"], self.gain.residual_scale, self.gain.channel)
         if (
             saved["head"] != said[0]
             or not math.isclose(saved["residual_scale"], said[1])

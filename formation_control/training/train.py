@@ -30,7 +30,7 @@ import torch
 from torch import nn
 from tqdm import tqdm
 
-from formation_control.policy.gain import actor_outputs, gain_inputs
+from formation_control.policy.gain import GainMapping, actor_outputs
 from formation_control.profiles import cell_params
 from formation_control.training import checkpoint
 from formation_control.training.buffer import ReplayBuffer
@@ -173,9 +173,10 @@ def to_inputs(
     the base controller that made this step's observation."""
     if cfg.gain_channel == "none":
         return act * limits
-    return gain_inputs(
-        act, env.observer.base, limits, cfg.gain_channel, cfg.gain_octaves, cfg.residual_scale
+    mapping = GainMapping(
+        cfg.gain_channel, cfg.gain_octaves, cfg.residual_scale, cfg.gain_one_sided
     )
+    return mapping.inputs(act, env.observer.base, limits)
 
 
 def episode_stats(env: FormationVecEnv) -> dict:

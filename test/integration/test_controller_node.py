@@ -199,9 +199,7 @@ def test_torch_actor_commands_what_the_onnx_actor_does(tmp_path, gain_channel):
     from formation_control.training.networks import Actor
 
     torch.manual_seed(5)
-    actor = Actor(
-        obs_width(3, base=True), (64, 128, 128), "tanh", 0.5, gain_channel=gain_channel
-    )
+    actor = Actor(obs_width(3, base=True), (64, 128, 128), "tanh", 0.5, gain_channel=gain_channel)
     torch.nn.init.normal_(actor.net[-1].weight, std=0.2)
     export_policy(actor, WorldParams(), tmp_path, {}, "test", np.random.default_rng(0))
     onnx_cmds, torch_cmds = commands_of("onnx", tmp_path), commands_of("torch", tmp_path)

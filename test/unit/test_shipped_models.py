@@ -124,6 +124,7 @@ ADDED_SINCE = {
     "privileged_critic": False,
     "gain_channel": "none",
     "gain_octaves": 1.0,
+    "gain_one_sided": False,
     "policy_delay": 2,
     "target_noise_std": 0.2,
     "target_noise_clip": 0.5,

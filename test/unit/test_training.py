@@ -497,3 +497,28 @@ def test_gain_channel_is_checked():
         replace(TINY, gain_channel="k")
     with pytest.raises(ValueError, match="needs the robust recipe's base block"):
         replace(recipe("paper"), gain_channel="only")
+
+
+def test_a_one_sided_gain_never_weakens_the_base_push(tmp_path):
+    """gain_one_sided: u < 0 is the base controller itself; u > 0 a larger k_stream."""
+    from formation_control.controllers.stream import StreamController
+    from formation_control.formation import FormationSetup
+    from formation_control.policy.gain import GainMapping
+    from sim_world.world import World
+
+    params = WorldParams(obstacles_min=6, obstacles_max=10)
+    world = World(params, [11, 12])
+    setup = FormationSetup.of_world(world)
+    base = StreamController(params, setup.slots_m, setup.beam_angles_rad)
+    limits = np.array([params.a_max_mps2, params.beta_max_radps2])
+    one, two = GainMapping("only", 1.0, 0.5, True), GainMapping("only", 1.0, 0.5, False)
+    differs = 0
+    for _ in range(200):
+        u = base.act(world.measure())
+        within = np.clip(u / limits, -1.0, 1.0) * limits  # what the world would take
+        neg, pos = np.full((*u.shape[:2], 1), -0.7), np.full((*u.shape[:2], 1), 0.7)
+        assert np.allclose(one.inputs(neg, base, limits), within)
+        assert np.allclose(one.inputs(pos, base, limits), two.inputs(pos, base, limits))
+        differs += int(not np.allclose(two.inputs(neg, base, limits), within))
+        world.step(u)
+    assert differs > 10
