@@ -52,6 +52,7 @@ from formation_control.nodes.conversions import (
 from formation_control.nodes.params import ControllerNodeParams
 from formation_control.nodes.ros_params import declare, on_change, refuse_unknown_overrides
 from formation_control.nodes.runner import RELIABLE, make_executor, run_node
+from formation_control.policy.controller import PolicyController
 from formation_control.wire import bearings, relative
 from sim_world.beams import BeamGeometry
 from sim_world.params import WorldParams
@@ -162,6 +163,9 @@ class FollowerControllerNode(Node):
         on_change(self, lambda: self.p, self._set_params)
         model = f" ({p.model_dir})" if p.model_dir else ""
         model += " [torch actor]" if p.actor_runtime == "torch" else ""
+        if isinstance(self.controller, PolicyController):
+            channel = self.controller.policy.gain.channel
+            model += f" [gain policy: {channel}]" if channel != "none" else ""
         self.get_logger().info(
             f"robot {p.robot_index}: {p.controller}{model}, "
             f"slot {p.slot_angles_deg[p.robot_index]} deg, {p.sync}"

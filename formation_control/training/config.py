@@ -191,16 +191,17 @@ class DDPGConfig:
             raise ValueError(
                 f"algorithm must be one of {', '.join(ALGORITHMS)}, got '{self.algorithm}'"
             )
+        actor_outputs(self.gain_channel, self.head)  # a known channel
+        if self.gain_channel != "none" and not (self.env.base and self.residual_scale > 0.0):
+            raise ValueError(
+                "a gain policy (--gain-channel add or only) acts through stream-controller: "
+                "train it with the robust recipe (the default: drop --recipe paper, "
+                "--no-base and --residual-scale 0)"
+            )
         if (self.residual_scale > 0.0) != self.env.base:
             raise ValueError(
                 "a residual actor (residual_scale > 0) and the base block in the observation "
                 "(env.base) go together"
-            )
-        actor_outputs(self.gain_channel, self.head)  # a known channel
-        if self.gain_channel != "none" and not self.env.base:
-            raise ValueError(
-                "a gain policy (gain_channel add or only) acts through its base controller: "
-                "it needs the robust recipe's base block (env.base)"
             )
         if not self.hidden or min(self.hidden) < 1:
             raise ValueError(f"hidden layers need at least one unit each, got {self.hidden}")

@@ -495,8 +495,10 @@ def test_smoke_gain_training_exports_a_gain_policy(tmp_path):
 def test_gain_channel_is_checked():
     with pytest.raises(ValueError, match="gain channel must be one of none, add, only"):
         replace(TINY, gain_channel="k")
-    with pytest.raises(ValueError, match="needs the robust recipe's base block"):
+    with pytest.raises(ValueError, match="train it with the robust recipe .*drop --recipe paper"):
         replace(recipe("paper"), gain_channel="only")
+    with pytest.raises(ValueError, match="train it with the robust recipe"):
+        replace(TINY, gain_channel="only", residual_scale=0.0)
 
 
 def test_a_one_sided_gain_never_weakens_the_base_push(tmp_path):
