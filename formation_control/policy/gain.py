@@ -10,7 +10,7 @@ policy's is.
 
 Why (docs/TRAINING.md, session 20): DDPG's residual on the action never learned to collide
 less than its base, although a larger k_stream alone does in most cells; an actor whose output
-is the gain can only move the controller along that front.
+is the gain moves the controller through its own gain, not through arbitrary accelerations.
 """
 
 from __future__ import annotations
