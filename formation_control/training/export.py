@@ -9,6 +9,7 @@ import numpy as np
 import torch
 
 from formation_control.avoidance.observation import OBS_LAYOUT_VERSION, obs_layout, obs_width
+from formation_control.policy.gain import GainMapping
 from formation_control.policy.observer import N_NEIGHBOURS, observation_params
 from formation_control.policy.onnx_policy import (
     BASE_CONTROLLER,
@@ -51,13 +52,12 @@ def policy_config(
     world: WorldParams,
     training: dict,
     command: str,
-    gain_octaves: float,
-    gain_one_sided: bool,
+    gain: GainMapping,
 ) -> dict:
     base = BASE_CONTROLLER if actor.residual_scale > 0.0 else None
-    gain = actor.gain_channel != "none"
+    is_gain = actor.gain_channel != "none"
     outputs = ["a_mps2", "beta_radps2"]
-    if gain:
+    if is_gain:
         outputs = ["u_a", "u_beta", "u_gain"] if actor.gain_channel == "add" else ["u_gain"]
     return {
         "format": POLICY_FORMAT,
@@ -74,13 +74,13 @@ def policy_config(
             "head": actor.head,
             "residual_scale": actor.residual_scale,
             "gain_channel": actor.gain_channel,
-            "gain_octaves": gain_octaves,
-            "gain_one_sided": gain_one_sided,
+            "gain_octaves": gain.octaves,
+            "gain_one_sided": gain.one_sided,
             "mapping": action_mapping(actor.head, actor.residual_scale, actor.gain_channel),
             "a_max_mps2": world.a_max_mps2,
             "beta_max_radps2": world.beta_max_radps2,
         },
-        "onnx": {"file": MODEL_FILE, "input": "obs", "output": "u" if gain else "action"},
+        "onnx": {"file": MODEL_FILE, "input": "obs", "output": "u" if is_gain else "action"},
         "training": training,
         "command": command,
     }
@@ -121,11 +121,12 @@ def export_policy(
     training: dict,
     command: str,
     rng: np.random.Generator,
-    gain_octaves: float = 1.0,
-    gain_one_sided: bool = False,
+    gain: GainMapping | None = None,
 ) -> float:
     """Write actor.onnx, policy.json and actor.pt (the same actor for the torch runtime) to
-    ``out_dir``; return max |ONNX - torch| over random observations (of a gain actor: of u)."""
+    ``out_dir``; return max |ONNX - torch| over random observations (of a gain actor: of u).
+    ``gain``: how the actor's outputs become [a, beta] (the trainer's ``gain_mapping``; by
+    default the actor's own channel at 1 octave, two-sided)."""
     out_dir.mkdir(parents=True, exist_ok=True)
     scaled = (
         ScaledActor(actor, world.a_max_mps2, world.beta_max_radps2)
@@ -146,7 +147,10 @@ def export_policy(
     )
     stamp_actor(out_dir / MODEL_FILE, actor)
     save_torch_actor(out_dir / TORCH_FILE, actor, width)
-    config = policy_config(actor, world, training, command, gain_octaves, gain_one_sided)
+    gain = gain or GainMapping(actor.gain_channel, residual_scale=actor.residual_scale)
+    if gain.channel != actor.gain_channel or gain.residual_scale != actor.residual_scale:
+        raise ValueError(f"the gain mapping {gain} does not describe this actor")
+    config = policy_config(actor, world, training, command, gain)
     (out_dir / CONFIG_FILE).write_text(json.dumps(config, indent=2) + "\n")
     obs = rng.normal(0.0, 2.0, size=(256, width)).astype(np.float32)
     with torch.no_grad():

@@ -166,17 +166,19 @@ def action_width(cfg: DDPGConfig) -> int:
     return 2 if cfg.gain_channel == "none" else actor_outputs(cfg.gain_channel, cfg.head)
 
 
+def gain_mapping(cfg: DDPGConfig) -> GainMapping:
+    """How the run's actor outputs become [a, beta] (policy/gain.py), as its export records it."""
+    return GainMapping(cfg.gain_channel, cfg.gain_octaves, cfg.residual_scale, cfg.gain_one_sided)
+
+
 def to_inputs(
-    cfg: DDPGConfig, env: FormationVecEnv, act: np.ndarray, limits: np.ndarray
+    gain: GainMapping, env: FormationVecEnv, act: np.ndarray, limits: np.ndarray
 ) -> np.ndarray:
     """The actor's output (W, F, n) -> [a, beta] in SI units (W, F, 2); a gain actor's through
     the base controller that made this step's observation."""
-    if cfg.gain_channel == "none":
+    if gain.channel == "none":
         return act * limits
-    mapping = GainMapping(
-        cfg.gain_channel, cfg.gain_octaves, cfg.residual_scale, cfg.gain_one_sided
-    )
-    return mapping.inputs(act, env.observer.base, limits)
+    return gain.inputs(act, env.observer.base, limits)
 
 
 def episode_stats(env: FormationVecEnv) -> dict:
@@ -198,6 +200,7 @@ def validate(cfg: DDPGConfig, actor: Actor, world: WorldParams) -> list[dict[str
         cfg.env, n_worlds=cfg.val_worlds, episode_steps=cfg.val_steps
     )  # starts at the slots
     limits = np.array([world.a_max_mps2, world.beta_max_radps2])
+    gain = gain_mapping(cfg)
     out = []
     for cell in cfg.val_profiles:
         env = FormationVecEnv(cell_params(world, cell), env_params, cfg.seed, validation=True)
@@ -206,7 +209,7 @@ def validate(cfg: DDPGConfig, actor: Actor, world: WorldParams) -> list[dict[str
         for _ in range(cfg.val_steps):
             with torch.no_grad():
                 act = actor(torch.from_numpy(obs)).numpy().astype(np.float64)
-            obs, reward, _, _, info = env.step(to_inputs(cfg, env, act, limits))
+            obs, reward, _, _, info = env.step(to_inputs(gain, env, act, limits))
             reward_sum += reward.mean()
             err_sum += info["tracking_error_m"].mean()
             contact_sum += info["contact"].mean()
@@ -293,6 +296,7 @@ def train(
     opt_c = torch.optim.Adam([p for c in critics for p in c.parameters()], lr=cfg.critic_lr)
     buffer = ReplayBuffer(cfg.buffer_size, row_width, n_act)
     limits = np.array([world.a_max_mps2, world.beta_max_radps2])
+    gain = gain_mapping(cfg)
     modules = {
         "actor": actor,
         "critic": critic,
@@ -377,7 +381,7 @@ def train(
                     act = actor(torch.from_numpy(obs)).numpy().astype(np.float64)
                 act = np.clip(act + rng.normal(0.0, cfg.exploration_std, shape), -1.0, 1.0)
             next_obs, reward, terminated, truncated, info = env.step(
-                to_inputs(cfg, env, act, limits)
+                to_inputs(gain, env, act, limits)
             )
             stored, stored_next = obs, info.get("final_obs", next_obs)
             if cfg.privileged_critic:
@@ -475,6 +479,6 @@ def train(
         training,
         command,
         np.random.default_rng([cfg.seed, 2]),
-        cfg.gain_octaves,
+        gain,
     )
     return {**training, "export_max_abs_diff": diff}

@@ -13,6 +13,7 @@ import torch
 
 from formation_control.avoidance.observation import obs_width
 from formation_control.methods import controller_factory
+from formation_control.policy.gain import GainMapping
 from formation_control.policy.onnx_policy import ModelError, OnnxPolicy
 from formation_control.profiles import DENSITIES, NOISE_PROFILES
 from formation_control.rollout import run_episodes
@@ -31,6 +32,7 @@ from formation_control.training.train import train
 from sim_world.dynamics import ALPHA, wrap_angle
 from sim_world.params import WorldParams
 
+LIMITS = WorldParams().a_max_mps2, WorldParams().beta_max_radps2
 WIDTH = obs_width(3)  # a plain actor's observation
 RESIDUAL_WIDTH = obs_width(3, base=True)  # the default (robust) recipe's
 TINY = DDPGConfig(
@@ -449,7 +451,8 @@ def test_an_asymmetric_critic_sees_more_than_the_actor(tmp_path):
 def test_gain_policy_starts_as_its_base_controller(tmp_path, channel):
     """u = 0 is stream-controller's own k_stream (and no residual): exactly the base."""
     actor = Actor(RESIDUAL_WIDTH, (64, 128, 128), "tanh", 0.5, gain_channel=channel)
-    export_policy(actor, WorldParams(), tmp_path, {}, "test", np.random.default_rng(0), 1.5)
+    gain = GainMapping(channel, 1.5, 0.5)
+    export_policy(actor, WorldParams(), tmp_path, {}, "test", np.random.default_rng(0), gain)
     config = json.loads((tmp_path / "policy.json").read_text())
     assert config["action"]["gain_channel"] == channel and config["action"]["gain_octaves"] == 1.5
     assert len(config["action"]["outputs"]) == (1 if channel == "only" else 3)
@@ -481,9 +484,12 @@ def test_gain_policy_runs_the_same_through_onnx_and_torch_and_moves_k(tmp_path):
 
 
 def test_smoke_gain_training_exports_a_gain_policy(tmp_path):
-    train(replace(TINY, gain_channel="only", gain_octaves=1.5), tmp_path, progress=False)
+    cfg = replace(TINY, gain_channel="only", gain_octaves=1.5, gain_one_sided=True)
+    train(cfg, tmp_path, progress=False)
     config = json.loads((tmp_path / "policy.json").read_text())
     assert config["action"]["gain_channel"] == "only" and config["onnx"]["output"] == "u"
+    assert config["action"]["gain_octaves"] == 1.5 and config["action"]["gain_one_sided"]
+    assert OnnxPolicy(tmp_path, *LIMITS).gain == GainMapping("only", 1.5, 0.5, True)
     saved = torch.load(tmp_path / "checkpoint.pt")
     assert saved["critic"]["net.0.weight"].shape[1] == RESIDUAL_WIDTH + 1  # scores u
     metrics, _ = run_episodes(
