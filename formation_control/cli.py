@@ -12,6 +12,7 @@ from typing import Callable, NoReturn
 from formation_control.avoidance.costs import COSTS
 from formation_control.methods import METHODS, controller_factory, is_method
 from formation_control.nodes.params import SimNodeParams
+from formation_control.policy.gain import GAIN_CHANNELS
 from formation_control.robustness import ROBUSTNESS_PROTOCOL
 from formation_control.training.config import (
     ALGORITHMS,
@@ -622,7 +623,11 @@ def build_parser() -> argparse.ArgumentParser:
         DDPGConfig,
         skip={"env"},
         aliases={"total_env_steps": ["--steps"]},
-        choices={"head": ("tanh", "softmax"), "algorithm": ALGORITHMS},
+        choices={
+            "head": ("tanh", "softmax"),
+            "algorithm": ALGORITHMS,
+            "gain_channel": GAIN_CHANNELS,
+        },
     )
     add_spec_options(
         tr,

@@ -192,6 +192,14 @@ class DDPGConfig:
                 f"algorithm must be one of {', '.join(ALGORITHMS)}, got '{self.algorithm}'"
             )
         actor_outputs(self.gain_channel, self.head)  # a known channel
+        default_octaves = type(self).__dataclass_fields__["gain_octaves"].default
+        if self.gain_channel == "none" and (
+            self.gain_one_sided or self.gain_octaves != default_octaves
+        ):
+            raise ValueError(
+                "--gain-octaves and --gain-one-sided shape a gain policy: give them with "
+                "--gain-channel only or add"
+            )
         if self.gain_channel != "none" and not (self.env.base and self.residual_scale > 0.0):
             raise ValueError(
                 "a gain policy (--gain-channel add or only) acts through stream-controller: "

@@ -505,6 +505,9 @@ def test_gain_channel_is_checked():
         replace(recipe("paper"), gain_channel="only")
     with pytest.raises(ValueError, match="train it with the robust recipe"):
         replace(TINY, gain_channel="only", residual_scale=0.0)
+    for shape in ({"gain_octaves": 1.5}, {"gain_one_sided": True}):
+        with pytest.raises(ValueError, match="give them with --gain-channel only or add"):
+            replace(TINY, **shape)
 
 
 def test_a_one_sided_gain_never_weakens_the_base_push(tmp_path):

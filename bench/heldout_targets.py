@@ -1,0 +1,105 @@
+"""Issue 12's robustness targets and the canonical encounters for candidate policies, on held-out
+worlds: how a training recipe is chosen without looking at the evaluation's seeds.
+
+    python bench/heldout_targets.py runs/candidate-a runs/candidate-b --json heldout.json
+
+Each model directory is put in ``ddpg-stream``'s place and checked against ``stream-controller``
+(run once) in every robustness cell, on world seeds 5000.. (the evaluations use 0..99,
+training 10^6 and up, validation 900000..), 48 worlds x 2500 steps by default. Prints, per
+candidate, the targets met, each cell's tracking error and collision rate beside the base's
+(with the paired difference and its 95 % interval over the worlds), and the encounters'
+closest approach. This script only measures: the protocol's own figures come from
+``formation-control evaluate --protocol robustness``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+from formation_control.cli import evaluate_method
+from formation_control.encounters import run_encounters
+from formation_control.methods import controller_factory, is_model_dir
+from formation_control.robustness import (
+    FLOOR,
+    ROBUSTNESS_CELLS,
+    SUBJECT,
+    robustness_targets,
+    run_robustness,
+)
+from sim_world.params import WorldParams
+from sim_world.threads import set_kernel_threads
+
+HELD_OUT_SEED0 = 5000
+
+
+def candidate_report(base_report: dict, candidate: str) -> dict:
+    """The base's report with ``candidate``'s cells added as the targets' subject."""
+    cells = {}
+    for cell, data in base_report["cells"].items():
+        cells[cell] = {
+            "methods": {FLOOR: data["methods"][FLOOR], SUBJECT: data["methods"][candidate]},
+            "per_episode": {
+                FLOOR: data["per_episode"][FLOOR],
+                SUBJECT: data["per_episode"][candidate],
+            },
+            "protocol": data["protocol"],
+        }
+    return {"cells": cells}
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawTextHelpFormatter
+    )
+    parser.add_argument("models", nargs="+", help="candidate model directories")
+    parser.add_argument("--seed0", type=int, default=HELD_OUT_SEED0, help="first world seed")
+    parser.add_argument("--worlds", type=int, default=48, help="worlds per cell (default 48)")
+    parser.add_argument("--steps", type=int, default=2500, help="steps per world (default 2500)")
+    parser.add_argument(
+        "--cells", default=",".join(ROBUSTNESS_CELLS), help="comma-separated cells"
+    )
+    parser.add_argument("--no-encounters", action="store_true", help="skip the encounters")
+    parser.add_argument("--json", help="write every cell's metrics and the encounters here")
+    parser.add_argument("--threads", type=int, default=1, help="kernel threads (default 1)")
+    args = parser.parse_args()
+    for model in args.models:
+        if not is_model_dir(model):
+            parser.error(f"{model} is not a model directory (no config.json)")
+    set_kernel_threads(args.threads)
+    base = WorldParams()
+    methods = [FLOOR, *args.models]
+    for m in methods:
+        controller_factory(m, base)  # fail fast on a model that does not load
+    proto = {"episodes": args.worlds, "steps": args.steps, "seed0": args.seed0}
+    report = run_robustness(
+        base,
+        methods,
+        lambda p, m: evaluate_method(p, m, proto, label=m)[:2],
+        proto,
+        tuple(c.strip() for c in args.cells.split(",")),
+    )
+    if not args.no_encounters:
+        report["encounters"] = run_encounters(base, methods, controller_factory)
+    for model in args.models:
+        checks = robustness_targets(candidate_report(report, model))
+        met = sum(ok for _, ok in checks)
+        print(f"\n{model}: {met} of {len(checks)} targets met (held out, seeds {args.seed0}..)")
+        for text, ok in checks:
+            print(f"  [{'x' if ok else ' '}] {text}")
+        for scene, results in report.get("encounters", {}).items():
+            r = results[model]
+            verdict = "passed" if r["passed"] else "FAILED"
+            print(
+                f"  encounter {scene}: closest {r['clearance_min_m']:.3f} m, final error "
+                f"{r['final_error_m']:.3f} m, {verdict}"
+            )
+    if args.json:
+        Path(args.json).parent.mkdir(parents=True, exist_ok=True)
+        Path(args.json).write_text(json.dumps(report, indent=1) + "\n")
+        print(f"wrote {args.json}")
+
+
+if __name__ == "__main__":
+    main()
