@@ -1,7 +1,8 @@
 """Issue 12's robustness targets and the canonical encounters for candidate policies, on held-out
 worlds: how a training recipe is chosen without looking at the evaluation's seeds.
 
-    python bench/heldout_targets.py runs/candidate-a runs/candidate-b --json heldout.json
+    python bench/heldout_targets.py --json base.json        # stream-controller alone, once
+    python bench/heldout_targets.py runs/candidate-a runs/candidate-b --base base.json
 
 Each model directory is put in ``ddpg-stream``'s place and checked against ``stream-controller``
 (run once) in every robustness cell, on world seeds 5000.. (the evaluations use 0..99,
@@ -17,6 +18,7 @@ from __future__ import annotations
 import argparse
 import json
 from pathlib import Path
+from typing import Callable
 
 from formation_control.cli import evaluate_method
 from formation_control.encounters import run_encounters
@@ -53,7 +55,11 @@ def main() -> None:
     parser = argparse.ArgumentParser(
         description=__doc__, formatter_class=argparse.RawTextHelpFormatter
     )
-    parser.add_argument("models", nargs="+", help="candidate model directories")
+    parser.add_argument(
+        "models",
+        nargs="*",
+        help="candidate model directories (none: run the base alone, for --base)",
+    )
     parser.add_argument("--seed0", type=int, default=HELD_OUT_SEED0, help="first world seed")
     parser.add_argument("--worlds", type=int, default=48, help="worlds per cell (default 48)")
     parser.add_argument("--steps", type=int, default=2500, help="steps per world (default 2500)")
@@ -61,6 +67,11 @@ def main() -> None:
         "--cells", default=",".join(ROBUSTNESS_CELLS), help="comma-separated cells"
     )
     parser.add_argument("--no-encounters", action="store_true", help="skip the encounters")
+    parser.add_argument(
+        "--base",
+        help="take stream-controller's cells from this earlier --json of the same worlds "
+        "(it is deterministic: no need to run it again)",
+    )
     parser.add_argument("--json", help="write every cell's metrics and the encounters here")
     parser.add_argument("--threads", type=int, default=1, help="kernel threads (default 1)")
     args = parser.parse_args()
@@ -73,15 +84,37 @@ def main() -> None:
     for m in methods:
         controller_factory(m, base)  # fail fast on a model that does not load
     proto = {"episodes": args.worlds, "steps": args.steps, "seed0": args.seed0}
-    report = run_robustness(
-        base,
-        methods,
-        lambda p, m: evaluate_method(p, m, proto, label=m)[:2],
-        proto,
-        tuple(c.strip() for c in args.cells.split(",")),
-    )
+    cells = tuple(c.strip() for c in args.cells.split(","))
+    earlier = json.loads(Path(args.base).read_text()) if args.base else None
+    if earlier is not None:
+        for cell in cells:
+            got = earlier["cells"].get(cell, {}).get("protocol", {})
+            if {k: got.get(k) for k in proto} != proto:
+                parser.error(f"--base {args.base} has no {cell} on these worlds ({proto})")
+
+    def run_cell(cell: str) -> Callable[[WorldParams, str], tuple[dict, dict]]:
+        def run(params: WorldParams, method: str) -> tuple[dict, dict]:
+            if earlier is not None and method == FLOOR:
+                data = earlier["cells"][cell]
+                return data["methods"][FLOOR], data["per_episode"][FLOOR]
+            return evaluate_method(params, method, proto, label=f"{cell} {method}")[:2]
+
+        return run
+
+    report: dict = {"cells": {}}
+    for cell in cells:
+        one = run_robustness(base, methods, run_cell(cell), proto, (cell,))
+        report["cells"].update(one["cells"])
     if not args.no_encounters:
-        report["encounters"] = run_encounters(base, methods, controller_factory)
+        candidates = run_encounters(base, args.models, controller_factory)
+        floor = (
+            earlier["encounters"]
+            if earlier is not None and "encounters" in earlier
+            else run_encounters(base, [FLOOR], controller_factory)
+        )
+        report["encounters"] = {
+            scene: {FLOOR: floor[scene][FLOOR], **candidates[scene]} for scene in candidates
+        }
     for model in args.models:
         checks = robustness_targets(candidate_report(report, model))
         met = sum(ok for _, ok in checks)
