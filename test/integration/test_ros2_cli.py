@@ -17,7 +17,8 @@ from pathlib import Path
 
 import pytest
 
-from formation_control.nodes.params import ControllerNodeParams
+from formation_control.nodes.params import ControllerNodeParams, SimNodeParams
+from sim_world.params import param_specs
 
 ROOT = Path(__file__).resolve().parents[2]
 BIN = Path(sys.executable).parent
@@ -172,6 +173,24 @@ def test_ros2_run_follower_publishes_zero_commands_and_describes_params(workspac
     text = log.read_text()
     assert code == 0 and "Traceback" not in text, text
     assert "ddpg-stream" in text  # the default controller, its model found in the install
+
+
+@pytest.mark.parametrize(
+    ("node", "params"),
+    [("follower_controller", ControllerNodeParams), ("sim_world", SimNodeParams)],
+)
+def test_ros2_run_help_describes_the_node_and_starts_nothing(workspace, tmp_path, node, params):
+    done = subprocess.run(
+        sourced(workspace, f"ros2 run formation_control {node} --help"),
+        env=env_for(tmp_path),
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
+    assert done.returncode == 0, done.stdout + done.stderr
+    assert done.stdout.startswith(f"usage: ros2 run formation_control {node}"), done.stdout
+    for name, (default, s) in param_specs(params).items():
+        assert f"\n  {name} = {default!r}" in done.stdout and s.description in done.stdout
 
 
 def test_ros2_launch_runs_its_steps_and_records_a_bag(workspace, tmp_path):
