@@ -3,6 +3,10 @@
 from __future__ import annotations
 
 import json
+import logging
+import warnings
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
@@ -114,6 +118,22 @@ def save_torch_actor(path: Path, actor: Actor, width: int) -> None:
     )
 
 
+@contextmanager
+def quiet_exporter() -> Iterator[None]:
+    """Silence what torch's ONNX exporter says about itself on every export (torch 2.13): a
+    warning per torchvision operator it cannot register (torchvision is not installed, nor
+    needed) and a FutureWarning from its own pytree use. Nothing about the exported graph."""
+    registration = logging.getLogger("torch.onnx._internal.exporter._registration")
+    level = registration.level
+    registration.setLevel(logging.ERROR)
+    try:
+        with warnings.catch_warnings():
+            warnings.filterwarnings("ignore", message=".*LeafSpec.*", category=FutureWarning)
+            yield
+    finally:
+        registration.setLevel(level)
+
+
 def export_policy(
     actor: Actor,
     world: WorldParams,
@@ -135,16 +155,17 @@ def export_policy(
     ).eval()
     width = obs_width(N_NEIGHBOURS, actor.residual_scale > 0.0)
     example = torch.zeros(2, width)
-    torch.onnx.export(
-        scaled,
-        (example,),
-        str(out_dir / MODEL_FILE),
-        input_names=["obs"],
-        output_names=["action" if actor.gain_channel == "none" else "u"],
-        dynamic_shapes={"obs": {0: torch.export.Dim("batch")}},
-        external_data=False,
-        verbose=False,
-    )
+    with quiet_exporter():
+        torch.onnx.export(
+            scaled,
+            (example,),
+            str(out_dir / MODEL_FILE),
+            input_names=["obs"],
+            output_names=["action" if actor.gain_channel == "none" else "u"],
+            dynamic_shapes={"obs": {0: torch.export.Dim("batch")}},
+            external_data=False,
+            verbose=False,
+        )
     stamp_actor(out_dir / MODEL_FILE, actor)
     save_torch_actor(out_dir / TORCH_FILE, actor, width)
     gain = gain or GainMapping(actor.gain_channel, residual_scale=actor.residual_scale)

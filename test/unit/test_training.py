@@ -49,6 +49,19 @@ TINY = DDPGConfig(
 )
 
 
+def test_export_says_nothing_about_torch_itself(tmp_path, capfd):
+    """torch's exporter logs a line per torchvision operator and a FutureWarning: silenced."""
+    import warnings
+
+    actor = Actor(WIDTH, (8,), "tanh")
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        export_policy(actor, WorldParams(), tmp_path, {}, "test", np.random.default_rng(0))
+    out, err = capfd.readouterr()
+    assert "torchvision" not in out + err
+    assert not [w for w in caught if "LeafSpec" in str(w.message)]
+
+
 @pytest.mark.parametrize("head", ["softmax", "tanh"])
 def test_onnx_runtime_equals_torch(tmp_path, head):
     torch.manual_seed(3)
