@@ -143,6 +143,14 @@ class DDPGConfig:
     batch_size: int = spec(1024, "Minibatch of follower transitions (paper)", 1, 10**6)
     gamma: float = spec(0.98, "Discount (not in the paper)", 0.0, 1.0)
     tau: float = spec(0.005, "Polyak factor of the target networks", 0.0, 1.0)
+    actor_average: float = spec(
+        0.0,
+        "Validate and export a running average of the actor's weights, moved toward the actor "
+        "by this factor after each actor update (a Polyak average like the target networks', "
+        "slower); 0 = the actor itself. DDPG's actor swings between validations",
+        0.0,
+        1.0,
+    )
     buffer_size: int = spec(1_000_000, "Replay capacity in follower transitions", 1, 10**8)
     learning_starts: int = spec(1_000, "Vector steps of random actions before learning", 0, 10**9)
     actor_starts: int = spec(

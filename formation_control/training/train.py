@@ -7,7 +7,8 @@ one transition per follower (the true next observation at a truncation, so the c
 bootstraps through it), then ``updates_per_step`` critic + actor updates and a Polyak update
 of both targets (``algorithm = td3``: twin critics and the smaller of their targets, a clipped
 noise on the target action, and the actor and the targets updated every ``policy_delay``
-critic updates). Every ``val_every_episodes`` the actor runs without noise on fixed validation
+critic updates). Every ``val_every_episodes`` the actor (with ``actor_average``, the running
+average of its weights) runs without noise on fixed validation
 worlds (never the evaluation's); the actor with the best validation score (``validation_row``)
 is the one exported (as Stable-Baselines3's EvalCallback keeps its best model): DDPG's last
 actor is often not its best. Writes log.csv (one row per episode), checkpoint.pt (with
@@ -292,6 +293,8 @@ def train(
         (critic, Critic(row_width, cfg.hidden, n_act)) if cfg.algorithm == "td3" else (critic,)
     )
     actor_t, critics_t = copy.deepcopy(actor), tuple(copy.deepcopy(c) for c in critics)
+    # what is validated and exported: the actor, or the running average of its weights
+    shown = copy.deepcopy(actor) if cfg.actor_average > 0.0 else actor
     opt_a = torch.optim.Adam(actor.parameters(), lr=cfg.actor_lr)
     opt_c = torch.optim.Adam([p for c in critics for p in c.parameters()], lr=cfg.critic_lr)
     buffer = ReplayBuffer(cfg.buffer_size, row_width, n_act)
@@ -307,6 +310,8 @@ def train(
     }
     if cfg.algorithm == "td3":
         modules |= {"critic2": critics[1], "critic2_target": critics_t[1]}
+    if shown is not actor:
+        modules["actor_average"] = shown
     update, actor_every = (
         (td3_update, cfg.policy_delay) if cfg.algorithm == "td3" else (ddpg_update, 1)
     )  # the actor learns every actor_every-th update
@@ -404,6 +409,7 @@ def train(
             ep["n"] += 1
             if step >= cfg.learning_starts:
                 for _ in range(cfg.updates_per_step):
+                    actor_learns = step >= cfg.actor_starts and (updates + 1) % actor_every == 0
                     ep["losses"].append(
                         update(
                             cfg,
@@ -414,9 +420,11 @@ def train(
                             critics_t,
                             opt_a,
                             opt_c,
-                            step >= cfg.actor_starts and (updates + 1) % actor_every == 0,
+                            actor_learns,
                         )
                     )
+                    if actor_learns and shown is not actor:
+                        polyak(shown, actor, cfg.actor_average)
                     updates += 1
             if truncated.all():
                 episode += 1
@@ -439,13 +447,13 @@ def train(
                 if episode % cfg.val_every_episodes == 0 and step >= max(
                     cfg.learning_starts, cfg.actor_starts
                 ):
-                    row.update(validation_row(validate(cfg, actor, world), reference))
+                    row.update(validation_row(validate(cfg, shown, world), reference))
                     if row["val_score"] > best["val_score"]:
                         best = {
                             "val_score": row["val_score"],
                             "val_reward": row["val_reward"],
                             "episode": episode,
-                            "actor": copy.deepcopy(actor.state_dict()),
+                            "actor": copy.deepcopy(shown.state_dict()),
                         }
                 if episode % cfg.log_every_episodes == 0:
                     log.writerow(row)

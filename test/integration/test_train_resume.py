@@ -56,9 +56,13 @@ def fails(*args: str) -> str:
     return lines[0]
 
 
-@pytest.mark.parametrize("algorithm", ["ddpg", "td3"])
-def test_a_killed_run_resumes_where_it_stopped(tmp_path, algorithm):
-    run = [*RUN, "--algorithm", algorithm]  # TD3 keeps two more networks to resume
+@pytest.mark.parametrize(
+    "options",
+    [["--algorithm", "ddpg"], ["--algorithm", "td3"], ["--actor-average", "0.05"]],
+    ids=["ddpg", "td3", "actor-average"],
+)
+def test_a_killed_run_resumes_where_it_stopped(tmp_path, options):
+    run = [*RUN, *options]  # TD3 keeps two more networks to resume, an averaged actor one
     straight, killed = tmp_path / "straight", tmp_path / "killed"
     subprocess.run([*CLI, *run, "--out", str(straight)], check=True, capture_output=True)
     kill_after_a_checkpoint(killed, episodes=3, run=run)
@@ -86,8 +90,9 @@ def test_a_killed_run_resumes_where_it_stopped(tmp_path, algorithm):
                 )
     end_a, end_b = (torch.load(r / "checkpoint.pt", weights_only=True) for r in (killed, straight))
     assert end_a["finished"] and end_a["updates"] == end_b["updates"]
-    for key in end_b["actor"]:
-        assert torch.allclose(end_a["actor"][key], end_b["actor"][key], atol=1e-6), key
+    for net in ("actor", "actor_average") if "actor_average" in end_b else ("actor",):
+        for key in end_b[net]:
+            assert torch.allclose(end_a[net][key], end_b[net][key], atol=1e-6), (net, key)
     assert end_a["best"]["episode"] == end_b["best"]["episode"]
     assert not (killed / "replay.npz").exists()  # a finished run keeps no replay
     assert "finished run: nothing to resume" in fails(*run, "--out", str(killed), "--resume")

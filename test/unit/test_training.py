@@ -183,6 +183,28 @@ def test_smoke_training_writes_every_artifact(tmp_path):
     assert np.isfinite(metrics.result()["tracking_error_m"])
 
 
+def test_actor_average_is_what_is_validated_and_exported(tmp_path):
+    """actor_average 1 follows the actor exactly (the same validations as without it); a slow
+    average is validated instead of the actor, and the selected average is exported."""
+
+    def val_scores(run: Path) -> list[str]:
+        return [r["val_score"] for r in csv.DictReader(open(run / "log.csv"))]
+
+    train(TINY, tmp_path / "off", progress=False)
+    train(replace(TINY, actor_average=1.0), tmp_path / "one", progress=False)
+    summary = train(replace(TINY, actor_average=0.05), tmp_path / "slow", progress=False)
+    assert val_scores(tmp_path / "one") == val_scores(tmp_path / "off")
+    assert val_scores(tmp_path / "slow") != val_scores(tmp_path / "off")
+    end = torch.load(tmp_path / "slow" / "checkpoint.pt", weights_only=True)
+    online, average = end["actor"], end["actor_average"]
+    assert not torch.equal(online["net.0.weight"], average["net.0.weight"])
+    exported = torch.load(tmp_path / "slow" / "actor.pt", weights_only=True)["state_dict"]
+    best = end["best"]["actor"]
+    assert summary["selected"]["episode"] == end["best"]["episode"]
+    for key in best:
+        assert torch.equal(exported[key], best[key]), key
+
+
 def test_same_seed_same_first_updates(tmp_path):
     cfg = replace(TINY, total_env_steps=60)
     train(cfg, tmp_path / "a", progress=False)
