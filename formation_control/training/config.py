@@ -90,6 +90,7 @@ class EnvParams:
 
 
 ALGORITHMS = ("ddpg", "td3")
+SELECTIONS = ("score", "targets")  # which validated actor is exported (train.is_better)
 
 
 @dataclass(frozen=True)
@@ -191,6 +192,13 @@ class DDPGConfig:
         "the score is their mean",
     )
     val_steps: int = spec(1000, "Steps of each validation episode", 1, 100000)
+    selection: str = spec(
+        "score",
+        "Which validated actor is exported: 'score' (the best validation score) or 'targets' "
+        "(the most validation profiles where its collision rate is at most the untrained "
+        "actor's and its tracking error at most 1.05 x, issue 12's targets against the base; "
+        "the score breaks ties)",
+    )
     log_every_episodes: int = spec(1, "CSV row every this many episodes", 1, 10**6)
     checkpoint_every_episodes: int = spec(20, "Checkpoint every this many episodes", 1, 10**6)
 
@@ -198,6 +206,10 @@ class DDPGConfig:
         if self.algorithm not in ALGORITHMS:
             raise ValueError(
                 f"algorithm must be one of {', '.join(ALGORITHMS)}, got '{self.algorithm}'"
+            )
+        if self.selection not in SELECTIONS:
+            raise ValueError(
+                f"selection must be one of {', '.join(SELECTIONS)}, got '{self.selection}'"
             )
         actor_outputs(self.gain_channel, self.head)  # a known channel
         default_octaves = type(self).__dataclass_fields__["gain_octaves"].default

@@ -1,19 +1,20 @@
-"""The DDPG (or TD3) loop, top to bottom (in the manner of CleanRL's ddpg_continuous_action.py
-and td3_continuous_action.py).
+"""The DDPG (or TD3) loop, top to bottom (in the manner of CleanRL's ddpg_continuous_action.py and
+td3_continuous_action.py).
 
 Every follower of every world is one sample of the shared actor and critic. Per vector step:
 act (random before ``learning_starts``, then actor + Gaussian noise), step the worlds, store
 one transition per follower (the true next observation at a truncation, so the critic
-bootstraps through it), then ``updates_per_step`` critic + actor updates and a Polyak update
-of both targets (``algorithm = td3``: twin critics and the smaller of their targets, a clipped
-noise on the target action, and the actor and the targets updated every ``policy_delay``
-critic updates). Every ``val_every_episodes`` the actor (with ``actor_average``, the running
-average of its weights) runs without noise on fixed validation
-worlds (never the evaluation's); the actor with the best validation score (``validation_row``)
-is the one exported (as Stable-Baselines3's EvalCallback keeps its best model): DDPG's last
-actor is often not its best. Writes log.csv (one row per episode), checkpoint.pt (with
-replay.npz while the run is unfinished: ``checkpoint``), actor.onnx, actor.pt and policy.json
-(the selected actor) and config.json. ``resume`` continues an interrupted run from its last
+bootstraps through it), then ``updates_per_step`` critic + actor updates and a Polyak update of
+both targets (``algorithm = td3``: twin critics and the smaller of their targets, a clipped
+noise on the target action, and the actor and the targets updated every ``policy_delay`` critic
+updates). Every ``val_every_episodes`` the actor (with ``actor_average``, the running average
+of its weights) runs without noise on fixed validation worlds (never the evaluation's); the
+actor with the best validation score (``validation_row``; with ``selection = targets``, with
+the most profiles meeting issue 12's targets against the untrained actor, ``targets_met``) is
+the one exported (as Stable-Baselines3's EvalCallback keeps its best model): DDPG's last actor
+is often not its best. Writes log.csv (one row per episode), checkpoint.pt (with replay.npz
+while the run is unfinished: ``checkpoint``), actor.onnx, actor.pt and policy.json (the
+selected actor) and config.json. ``resume`` continues an interrupted run from its last
 checkpoint exactly as it would have gone on (same transitions, updates and losses).
 """
 
@@ -33,6 +34,7 @@ from tqdm import tqdm
 
 from formation_control.policy.gain import GainMapping, actor_outputs
 from formation_control.profiles import cell_params
+from formation_control.robustness import TRACKING_MARGIN
 from formation_control.training import checkpoint
 from formation_control.training.buffer import ReplayBuffer
 from formation_control.training.config import DDPGConfig
@@ -60,6 +62,7 @@ LOG_FIELDS = (
     "val_score",
     "val_tracking_error_m",
     "val_collision_rate_pct",
+    "val_targets",
 )
 
 
@@ -245,6 +248,29 @@ def validation_row(
             float(np.mean([p["collision_rate_pct"] for p in per_profile])), 4
         ),
     }
+
+
+def targets_met(per_profile: list[dict[str, float]], reference: list[dict[str, float]]) -> int:
+    """Validation profiles where the actor collides at most as often as the untrained actor
+    (for a residual or gain actor: its base controller) and tracks within
+    ``TRACKING_MARGIN`` x its error: issue 12's targets, on the validation worlds."""
+    return sum(
+        bool(
+            p["collision_rate_pct"] <= r["collision_rate_pct"]
+            and p["tracking_error_m"] <= TRACKING_MARGIN * r["tracking_error_m"]
+        )
+        for p, r in zip(per_profile, reference)
+    )
+
+
+def is_better(selection: str, row: dict, best: dict) -> bool:
+    """Whether the validated actor of ``row`` replaces ``best`` as the one to export."""
+    if selection == "targets":
+        return (row["val_targets"], row["val_score"]) > (
+            best.get("val_targets", -1),
+            best["val_score"],
+        )
+    return row["val_score"] > best["val_score"]
 
 
 def keep_log_rows(path: Path, last_episode: int) -> None:
@@ -447,11 +473,14 @@ def train(
                 if episode % cfg.val_every_episodes == 0 and step >= max(
                     cfg.learning_starts, cfg.actor_starts
                 ):
-                    row.update(validation_row(validate(cfg, shown, world), reference))
-                    if row["val_score"] > best["val_score"]:
+                    per_profile = validate(cfg, shown, world)
+                    row.update(validation_row(per_profile, reference))
+                    row["val_targets"] = targets_met(per_profile, reference)
+                    if is_better(cfg.selection, row, best):
                         best = {
                             "val_score": row["val_score"],
                             "val_reward": row["val_reward"],
+                            "val_targets": row["val_targets"],
                             "episode": episode,
                             "actor": copy.deepcopy(shown.state_dict()),
                         }
@@ -475,6 +504,8 @@ def train(
             "episode": best["episode"],
             "val_score": best["val_score"],
             "val_reward": best["val_reward"],
+            "val_targets": best.get("val_targets"),
+            "of_profiles": len(cfg.val_profiles),
         },
         "reference_validation": validation_row(reference, reference),
     }

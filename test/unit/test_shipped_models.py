@@ -117,11 +117,12 @@ def test_the_recorded_command_gives_the_recorded_config(cost):
 
 
 # Settings added after the shipped policies were trained, at the defaults that reproduce the
-# loop they ran (DDPG, no gain channel, the actor itself validated; the other three are TD3's
-# alone, the octaves a gain channel's)
+# loop they ran (DDPG, no gain channel, the actor itself validated and selected by its score;
+# the other three are TD3's alone, the octaves a gain channel's)
 ADDED_SINCE = {
     "algorithm": "ddpg",
     "actor_average": 0.0,
+    "selection": "score",
     "privileged_critic": False,
     "gain_channel": "none",
     "gain_octaves": 1.0,

@@ -28,7 +28,7 @@ from formation_control.training.env import (
 from formation_control.training.export import export_policy
 from formation_control.training.networks import Actor
 from formation_control.training.torch_policy import TorchPolicy
-from formation_control.training.train import train
+from formation_control.training.train import is_better, targets_met, train
 from sim_world.dynamics import ALPHA, wrap_angle
 from sim_world.params import WorldParams
 
@@ -203,6 +203,45 @@ def test_actor_average_is_what_is_validated_and_exported(tmp_path):
     assert summary["selected"]["episode"] == end["best"]["episode"]
     for key in best:
         assert torch.equal(exported[key], best[key]), key
+
+
+def test_targets_met_counts_profiles_within_the_bases_bounds():
+    base = [
+        {"collision_rate_pct": 0.1, "tracking_error_m": 1.0},
+        {"collision_rate_pct": 0.0, "tracking_error_m": 0.5},
+    ]
+    same = [dict(p) for p in base]
+    assert targets_met(same, base) == 2
+    worse = [
+        {"collision_rate_pct": 0.1, "tracking_error_m": 1.06},  # beyond 1.05 x
+        {"collision_rate_pct": 0.0, "tracking_error_m": 0.525},  # at 1.05 x: met
+    ]
+    assert targets_met(worse, base) == 1
+    assert targets_met([{"collision_rate_pct": 0.11, "tracking_error_m": 0.5}], base) == 0
+
+
+def test_selection_by_targets_puts_targets_before_the_score():
+    best = {"val_score": -0.9, "val_targets": 2}
+    fewer_targets = {"val_score": -0.5, "val_targets": 1}
+    more_targets = {"val_score": -1.2, "val_targets": 3}
+    assert is_better("score", fewer_targets, best) and not is_better("score", more_targets, best)
+    assert is_better("targets", more_targets, best)
+    assert not is_better("targets", fewer_targets, best)
+    assert is_better("targets", {"val_score": -0.8, "val_targets": 2}, best)
+    assert is_better("targets", fewer_targets, {"val_score": -np.inf})  # the first validation
+
+
+def test_a_run_selected_by_targets_exports_its_most_targets(tmp_path):
+    summary = train(replace(TINY, selection="targets"), tmp_path, progress=False)
+    rows = [r for r in csv.DictReader(open(tmp_path / "log.csv")) if r["val_score"]]
+    key = [(int(r["val_targets"]), float(r["val_score"])) for r in rows]
+    chosen = rows[key.index(max(key))]
+    selected = summary["selected"]
+    assert selected["episode"] == int(chosen["episode"])
+    assert selected["val_targets"] == int(chosen["val_targets"])
+    assert selected["of_profiles"] == len(TINY.val_profiles)
+    with pytest.raises(ValueError, match="selection must be one of score, targets"):
+        replace(TINY, selection="best")
 
 
 def test_same_seed_same_first_updates(tmp_path):
