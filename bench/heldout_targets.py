@@ -7,10 +7,11 @@ worlds: how a training recipe is chosen without looking at the evaluation's seed
 Each model directory is put in ``ddpg-stream``'s place and checked against ``stream-controller``
 (run once) in every robustness cell, on world seeds 5000.. (the evaluations use 0..99,
 training 10^6 and up, validation 900000..), 48 worlds x 2500 steps by default. Prints, per
-candidate, the targets met, each cell's tracking error and collision rate beside the base's
-(with the paired difference and its 95 % interval over the worlds), and the encounters'
-closest approach. This script only measures: the protocol's own figures come from
-``formation-control evaluate --protocol robustness``.
+candidate, the targets met, as ``robustness_targets`` words them for docs/RESULTS.md: each
+cell's collision rate beside the base's, its tracking error beside the bound 1.05 x the
+base's, each with the paired difference (to the base's rate, to the bound) and its 95 %
+interval over the worlds; then the encounters' closest approach. This script only measures:
+the protocol's own figures come from ``formation-control evaluate --protocol robustness``.
 """
 
 from __future__ import annotations
@@ -20,9 +21,10 @@ import json
 from pathlib import Path
 from typing import Callable
 
-from formation_control.cli import evaluate_method
+from formation_control.cli import evaluate_method, positive
 from formation_control.encounters import run_encounters
 from formation_control.methods import controller_factory, is_model_dir
+from formation_control.profiles import parse_cell
 from formation_control.robustness import (
     FLOOR,
     ROBUSTNESS_CELLS,
@@ -61,10 +63,14 @@ def main() -> None:
         help="candidate model directories (none: run the base alone, for --base)",
     )
     parser.add_argument("--seed0", type=int, default=HELD_OUT_SEED0, help="first world seed")
-    parser.add_argument("--worlds", type=int, default=48, help="worlds per cell (default 48)")
-    parser.add_argument("--steps", type=int, default=2500, help="steps per world (default 2500)")
+    parser.add_argument("--worlds", type=positive, default=48, help="worlds per cell (default 48)")
     parser.add_argument(
-        "--cells", default=",".join(ROBUSTNESS_CELLS), help="comma-separated cells"
+        "--steps", type=positive, default=2500, help="steps per world (default 2500)"
+    )
+    parser.add_argument(
+        "--cells",
+        default=",".join(ROBUSTNESS_CELLS),
+        help=f"comma-separated cells (default: all seven, {','.join(ROBUSTNESS_CELLS)})",
     )
     parser.add_argument("--no-encounters", action="store_true", help="skip the encounters")
     parser.add_argument(
@@ -81,10 +87,15 @@ def main() -> None:
     set_kernel_threads(args.threads)
     base = WorldParams()
     methods = [FLOOR, *args.models]
-    for m in methods:
-        controller_factory(m, base)  # fail fast on a model that does not load
-    proto = {"episodes": args.worlds, "steps": args.steps, "seed0": args.seed0}
     cells = tuple(c.strip() for c in args.cells.split(","))
+    try:
+        for m in methods:
+            controller_factory(m, base)  # fail fast on a model that does not load
+        for cell in cells:
+            parse_cell(cell)
+    except ValueError as exc:  # ModelError among them
+        parser.error(str(exc))
+    proto = {"episodes": args.worlds, "steps": args.steps, "seed0": args.seed0}
     earlier = json.loads(Path(args.base).read_text()) if args.base else None
     if earlier is not None:
         for cell in cells:
@@ -115,6 +126,12 @@ def main() -> None:
         report["encounters"] = {
             scene: {FLOOR: floor[scene][FLOOR], **candidates[scene]} for scene in candidates
         }
+    for cell, data in report["cells"].items():
+        b = data["methods"][FLOOR]
+        print(
+            f"{FLOOR} {cell}: {b['tracking_error_m']:.4f} m, {b['collision_rate_pct']:.4f} %",
+            flush=True,
+        )
     for model in args.models:
         checks = robustness_targets(candidate_report(report, model))
         met = sum(ok for _, ok in checks)

@@ -17,6 +17,7 @@ from formation_control.robustness import ROBUSTNESS_PROTOCOL
 from formation_control.training.config import (
     ALGORITHMS,
     RECIPES,
+    SELECTIONS,
     DDPGConfig,
     EnvParams,
     recipe,
@@ -627,6 +628,7 @@ def build_parser() -> argparse.ArgumentParser:
             "head": ("tanh", "softmax"),
             "algorithm": ALGORITHMS,
             "gain_channel": GAIN_CHANNELS,
+            "selection": SELECTIONS,
         },
     )
     add_spec_options(

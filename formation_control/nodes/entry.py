@@ -47,6 +47,15 @@ def wants_help(argv: list[str]) -> bool:
     return any(a in ("-h", "--help") for a in own)
 
 
+def bound(value: float, default: object) -> str:
+    """A range end as the parameter's type writes it (an integer's in full)."""
+    return (
+        str(int(value))
+        if isinstance(default, int) and not isinstance(default, bool)
+        else f"{value:g}"
+    )
+
+
 def node_help(node: str) -> str:
     """The node module's docstring (read, not imported: no rclpy or numba start-up) and every
     parameter it declares, with default, range and description."""
@@ -66,7 +75,11 @@ def node_help(node: str) -> str:
         for pname, (default, s) in param_specs(
             getattr(importlib.import_module(module), name)
         ).items():
-            bounds = f" [{s.min:g}, {s.max:g}]" if s.min is not None and s.max is not None else ""
+            bounds = (
+                f" [{bound(s.min, default)}, {bound(s.max, default)}]"
+                if s.min is not None and s.max is not None
+                else ""
+            )
             star = " *" if s.dynamic else ""
             lines.append(f"  {pname} = {default!r}{bounds}{star}: {s.description}")
     return "\n".join(lines)
