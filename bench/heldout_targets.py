@@ -24,6 +24,7 @@ from typing import Callable
 from formation_control.cli import evaluate_method, positive
 from formation_control.encounters import run_encounters
 from formation_control.methods import controller_factory, is_model_dir
+from formation_control.policy.onnx_policy import CONFIG_FILE
 from formation_control.profiles import parse_cell
 from formation_control.robustness import (
     FLOOR,
@@ -83,7 +84,7 @@ def main() -> None:
     args = parser.parse_args()
     for model in args.models:
         if not is_model_dir(model):
-            parser.error(f"{model} is not a model directory (no config.json)")
+            parser.error(f"{model} is not a model directory (no {CONFIG_FILE})")
     set_kernel_threads(args.threads)
     base = WorldParams()
     methods = [FLOOR, *args.models]
