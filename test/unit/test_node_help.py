@@ -2,8 +2,11 @@
 
 from __future__ import annotations
 
+import ast
+import importlib.util
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 
@@ -26,6 +29,21 @@ def test_help_lists_every_declared_parameter(node: str) -> None:
     names = field_names(*(getattr(__import__(m, fromlist=[c]), c) for m, c in PARAMS[node]))
     for name in names:
         assert f"\n  {name} = " in text
+
+
+@pytest.mark.parametrize("node", sorted(MODULES))
+def test_help_names_the_classes_the_node_declares(node: str) -> None:
+    """PARAMS (what --help lists) against the node's own ``declare(self, Class)`` calls."""
+    spec = importlib.util.find_spec(f"formation_control.nodes.{MODULES[node]}")
+    tree = ast.parse(Path(spec.origin).read_text())
+    declared = {
+        call.args[1].id
+        for call in ast.walk(tree)
+        if isinstance(call, ast.Call)
+        and getattr(call.func, "id", None) == "declare"
+        and isinstance(call.args[1], ast.Name)
+    }
+    assert declared == {name for _, name in PARAMS[node]}
 
 
 def test_help_gives_defaults_and_ranges() -> None:
