@@ -80,7 +80,7 @@ def main() -> None:
         "(it is deterministic: no need to run it again)",
     )
     parser.add_argument("--json", help="write every cell's metrics and the encounters here")
-    parser.add_argument("--threads", type=int, default=1, help="kernel threads (default 1)")
+    parser.add_argument("--threads", type=positive, default=1, help="kernel threads (default 1)")
     args = parser.parse_args()
     for model in args.models:
         if not is_model_dir(model):
