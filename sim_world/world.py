@@ -174,9 +174,7 @@ class World:
             p.omega_max_radps,
         )
         if nav_state is None:
-            nav_state = self.navigators.step(
-                partial(navigator_advance, bitgens=self._navigator.bits)
-            )
+            nav_state = self.navigators_next()
         elif np.shape(nav_state) != (self.n_worlds, 5):
             raise ValueError(
                 f"nav_state must be (W, 5) = ({self.n_worlds}, 5) [x, y, v, alpha, omega], "
@@ -196,6 +194,12 @@ class World:
             self.state[..., :2],
         )
         return self.contact
+
+    def navigators_next(self) -> np.ndarray:
+        """Advance the batched navigators one dt and return their new state (W, 5), what
+        ``step`` does without a ``nav_state``: for a caller that scripts some worlds'
+        navigators and lets the others drive on (``step(accel, nav_state=...)``)."""
+        return self.navigators.step(partial(navigator_advance, bitgens=self._navigator.bits))
 
     @property
     def goal_m(self) -> np.ndarray:

@@ -75,6 +75,14 @@ class EnvParams:
     base: bool = spec(
         True, "Observe the base controller's action (stream-controller), for a residual policy"
     )
+    park_fraction: float = spec(
+        0.0,
+        "Probability that a training world is a parked scene in an episode: its navigator "
+        "drives straight, waits 5-15 s with one follower's slot inside an added obstacle, then "
+        "drives on (training/parked.py; issue 12's parked-on-slot encounter); 0 = none",
+        0.0,
+        1.0,
+    )
 
     def __post_init__(self) -> None:
         if self.cost not in COSTS:

@@ -8,7 +8,8 @@ action led to, times ``reward_scale`` (a positive scale leaves the optimal polic
 keeps the critic's targets near 1).
 With ``randomise``, each episode draws its noise profile and obstacle density
 (``formation_control/profiles.py``) from the episode's own seed: the policy meets every world
-of the robustness protocol in training, on other seeds.
+of the robustness protocol in training, on other seeds. With ``park_fraction``, some worlds of
+an episode are parked scenes (``training/parked.py``).
 
 Episodes: every world is truncated after ``episode_steps`` (the paper's 250) and all worlds
 restart together. The task has no terminal state (a collision does not end an episode, as
@@ -39,6 +40,7 @@ from formation_control.formation import FormationSetup
 from formation_control.policy.observer import N_NEIGHBOURS, Observation, Observer
 from formation_control.profiles import DENSITIES, NOISE_PROFILES, with_profile
 from formation_control.training.config import EnvParams
+from formation_control.training.parked import ParkedScenes, draw_parked
 from sim_world.dynamics import ALPHA
 from sim_world.params import WorldParams
 from sim_world.world import World
@@ -98,6 +100,7 @@ class FormationVecEnv:
         self.world: World | None = None
         self._worlds: dict[WorldParams, World] = {}  # one per profile, reset in place
         self.observer: Observer | None = None
+        self.parked: ParkedScenes | None = None  # the episode's parked worlds, if any
 
     def reset_state(self) -> dict:
         """What replays the last reset exactly (``replay_reset``): the episode before it and
@@ -143,6 +146,10 @@ class FormationVecEnv:
             w.state[..., ALPHA] += np.deg2rad(
                 self.env.start_heading_jitter_deg
             ) * self._jitter_rng.uniform(-1, 1, shape)
+        self.parked = None
+        if self.env.park_fraction > 0.0 and not self.validation:
+            park_rng = np.random.default_rng([self.seed, 9, self.episode])
+            self.parked = draw_parked(w, self.env.park_fraction, self.env.episode_steps, park_rng)
         if self.observer is None:
             self.observer = Observer(
                 self.world_params, FormationSetup.of_world(w), base=self.env.base
@@ -179,7 +186,10 @@ class FormationVecEnv:
         self, action: np.ndarray
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict]:
         w = self.world
-        contact = w.step(action)
+        if self.parked is not None and self.parked.parked.any():
+            contact = w.step(action, self.parked.navigator(w.navigators_next(), self.steps + 1))
+        else:
+            contact = w.step(action)
         m = w.measure()
         ob = self.observer.observe(m)
         e_true = w.tracking_error()  # (W, F, 2) the evaluation's e, from the simulator

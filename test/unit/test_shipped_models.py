@@ -131,7 +131,7 @@ ADDED_SINCE = {
     "target_noise_std": 0.2,
     "target_noise_clip": 0.5,
 }
-ENV_ADDED_SINCE = {"clearance_cost": 0.0, "clearance_margin_m": 0.3}  # no clearance cost
+ENV_ADDED_SINCE = {"clearance_cost": 0.0, "clearance_margin_m": 0.3, "park_fraction": 0.0}
 
 
 def recipe_of(model) -> dict:
