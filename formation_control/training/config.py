@@ -78,8 +78,9 @@ class EnvParams:
     park_fraction: float = spec(
         0.0,
         "Probability that a training world is a parked scene in an episode: its navigator "
-        "drives straight, waits 5-15 s with one follower's slot inside an added obstacle, then "
-        "drives on (training/parked.py; issue 12's parked-on-slot encounter); 0 = none",
+        "drives straight, waits 5-15 s (cut by the episode's end) with one follower's slot inside "
+        "an added obstacle, then drives on (training/parked.py; issue 12's parked-on-slot "
+        "encounter); 0 = none",
         0.0,
         1.0,
     )

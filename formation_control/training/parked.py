@@ -3,7 +3,8 @@ encounter on random layouts.
 
 In a parked world the navigator drives straight along its start heading at its cruise speed,
 stops once a chosen follower's slot lies inside an obstacle added for the scene, waits there,
-then drives on; the world's own obstacles, noise and respawns stay as they are. Why: the random
+then drives on; the world's noise and respawns stay as they are, and so do its obstacles,
+but where the world already holds its maximum the disc takes the last one's place. Why: the random
 navigator never stops, so a policy trained on it never meets a slot that stays inside an
 obstacle for seconds, the one canonical encounter most learned policies failed (docs/TRAINING.md,
 sessions 20-21). numpy only.
