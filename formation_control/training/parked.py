@@ -16,6 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from sim_world.contact import obstacle_clearance
 from sim_world.dynamics import ALPHA, OMEGA, V, X, Y
 from sim_world.world import World
 
@@ -81,11 +82,9 @@ def draw_parked(
         + world.slots_m[follower]
         + offset_r[:, None] * np.stack([np.cos(offset_phi), np.sin(offset_phi)], axis=-1)
     )  # (W, 2)
-    gap = (
-        np.linalg.norm(world.state[..., :2] - centre[:, None, :], axis=-1)
-        - radius_m[:, None]
-        - p.body_radius_m
-    )  # (W, F) m
+    gap = obstacle_clearance(
+        world.state[..., :2], centre[:, None, :], radius_m[:, None], p.body_radius_m
+    )  # (W, F) m, each footprint to the added disc's surface
     parked = chosen & (speed > 0) & (gap.min(axis=1) >= START_CLEARANCE_M)
     for w in np.flatnonzero(parked):
         free = np.flatnonzero(world.obs_radius_m[w] == 0.0)
