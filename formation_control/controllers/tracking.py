@@ -1,7 +1,10 @@
 """``tracking``: drives each follower to its slot, no obstacle avoidance.
 
-A velocity-vector law: the desired world velocity is the estimated navigator velocity plus
-``k_pos * (-e)``; the unicycle then tracks that vector's speed and heading through its
+A velocity-vector law: the desired world velocity is the estimated navigator velocity plus a
+correction of -e: ``k_along`` per metre along the navigator's direction of travel (the speed)
+and ``k_pos`` across it (the heading), or ``k_pos`` in every direction while the navigator
+seems at rest (the two are one gain by default; the unicycle closes them through different
+loops); the unicycle then tracks that vector's speed and heading through its
 acceleration and angular acceleration. The navigator velocity is estimated locally, from the
 change of e and the follower's own odometry (a follower never learns p_0 itself), and
 low-pass filtered because the process noise moves the follower ~0.1 m per step.
@@ -26,7 +29,19 @@ class TrackingParams:
     """Gains of the slot-tracking law."""
 
     k_pos: float = spec(
-        0.15, "Position gain: desired velocity per metre of tracking error [1/s]", 0.0, 100.0
+        0.15,
+        "Position gain: desired velocity per metre of tracking error while the navigator "
+        "seems at rest; while it moves, the cross-track part (the heading turns by "
+        "atan(k_pos * cross-track error / speed)) [1/s]",
+        0.0,
+        100.0,
+    )
+    k_along: float = spec(
+        0.15,
+        "Along-track gain while the navigator moves: desired speed change per metre of "
+        "along-track error [1/s]",
+        0.0,
+        100.0,
     )
     k_speed: float = spec(5.0, "Speed loop gain: a = k (v_desired - v) [1/s]", 0.0, 100.0)
     k_heading: float = spec(
@@ -144,7 +159,7 @@ class TrackingController:
         across = np.stack([-along[..., 1], along[..., 0]], axis=-1)
         e_along, e_across = np.sum(e * along, axis=-1), np.sum(e * across, axis=-1)
         direct = v0 - g.k_pos * e  # pure pursuit, used while the navigator seems at rest
-        speed = np.clip(v0_speed - g.k_pos * e_along, 0.0, self.world.v_max_mps)
+        speed = np.clip(v0_speed - g.k_along * e_along, 0.0, self.world.v_max_mps)
         turn = np.clip(
             np.arctan2(-g.k_pos * e_across, np.maximum(speed, g.min_nav_speed_mps)),
             -g.max_cross_angle_rad,

@@ -111,9 +111,24 @@ def check_compatible(config: dict, a_max_mps2: float, beta_max_radps2: float) ->
             raise ModelError(f"model trained for {name} = {act[name]}, this robot has {ours}")
 
 
+# Observation parameters added to the code after models were exported, each with the value
+# that gives the code before it: a record made then lacks the key and was trained with that.
+ADDED_OBSERVATION_PARAMS = {"tracking": {"k_along": 0.15}}
+
+
+def with_added_params(trained: dict) -> dict:
+    """A model's recorded ``observation.params`` with the parameters added since
+    (``ADDED_OBSERVATION_PARAMS``) filled in where the record lacks them."""
+    return {
+        group: {**ADDED_OBSERVATION_PARAMS.get(group, {}), **trained.get(group, {})}
+        for group in sorted(set(trained) | set(ADDED_OBSERVATION_PARAMS))
+    }
+
+
 def params_problem(trained: dict, ours: dict) -> str | None:
     """The first parameter (``group.name``) whose trained value is not this code's, as a
-    phrase, or None."""
+    phrase, or None; a parameter added since the record was made counts at its old value."""
+    trained = with_added_params(trained)
     for group in sorted(set(trained) | set(ours)):
         a, b = trained.get(group, {}), ours.get(group, {})
         for name in sorted(set(a) | set(b)):

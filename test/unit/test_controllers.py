@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from formation_control.controllers.stream import goal_frame_offset
-from formation_control.controllers.tracking import TrackingController
+from formation_control.controllers.tracking import TrackingController, TrackingParams
 from formation_control.estimators import neighbour_error
 from formation_control.formation import FormationSetup
 from formation_control.methods import controller_factory
@@ -137,6 +137,27 @@ def test_estimate_error_needs_no_reset_first():
     ctl = TrackingController(world.params, world.slots_m)
     e = ctl.estimate_error(world.measure())  # no follower hears the navigator 2.1 m away
     assert e.shape == (1, 4, 2) and np.isfinite(e).all()
+
+
+def test_along_track_gain_sets_the_speed_and_position_gain_the_heading():
+    """With the navigator driving along +x at 0.3 m/s: an error along x changes the desired
+    speed by k_along per metre whatever k_pos is, and one across x turns the desired heading by
+    atan(k_pos * error / speed) whatever k_along is."""
+    world = world_with_offset([0.0, 0.0])
+    m = world.measure()
+    e = np.zeros((1, 4, 2))  # (W, F, 2)
+    e[0, 0] = [-0.4, 0.0]  # follower 0 behind its slot
+    e[0, 1] = [0.0, 0.5]  # follower 1 left of its slot
+    for k_along, k_pos in [(0.15, 0.15), (0.3, 0.15), (0.15, 0.05)]:
+        ctl = TrackingController(
+            world.params, world.slots_m, TrackingParams(k_pos=k_pos, k_along=k_along)
+        )
+        ctl.nav_velocity.estimate_mps = np.tile([0.3, 0.0], (1, 4, 1))
+        desired, _ = ctl.desired_velocity(m, e_m=e)
+        assert desired[0, 0] == pytest.approx([0.3 + 0.4 * k_along, 0.0])
+        assert np.arctan2(desired[0, 1, 1], desired[0, 1, 0]) == pytest.approx(
+            np.arctan2(-k_pos * 0.5, 0.3)
+        )
 
 
 @pytest.mark.parametrize("backend", ["numba", "python"])

@@ -56,11 +56,13 @@ PREVIOUS_TRAINED_WITH = {
 @pytest.mark.parametrize("model", MODEL_DIRS)
 def test_every_model_was_trained_on_the_observation_this_code_builds(model):
     from formation_control.policy.observer import observation_params
+    from formation_control.policy.onnx_policy import with_added_params
 
     obs = json.loads((ROOT / model / "policy.json").read_text())["observation"]
     ours = observation_params()
     if "params" in obs:
-        assert obs["params"] == ours  # what OnnxPolicy refuses otherwise, in one line
+        # what OnnxPolicy refuses otherwise, in one line
+        assert with_added_params(obs["params"]) == ours
         return
     assert model == "models/previous/stream" and obs.get("base") is None
     assert ours["avoidance"] == PREVIOUS_TRAINED_WITH["avoidance"]

@@ -114,6 +114,24 @@ def test_a_model_records_its_observation_params_and_is_refused_where_they_differ
             runtime(tmp_path, *limits)
 
 
+def test_a_record_made_before_a_parameter_was_added_counts_it_at_its_old_value(tmp_path):
+    """``tracking.k_along`` (session 23) split the along-track gain from k_pos; the models
+    exported before lack it and were trained with the along-track gain at 0.15: they load, and
+    a record of another value is refused."""
+    limits = WorldParams().a_max_mps2, WorldParams().beta_max_radps2
+    export_policy(
+        Actor(WIDTH, (8,), "tanh"), WorldParams(), tmp_path, {}, "test", np.random.default_rng(0)
+    )
+    config = json.loads((tmp_path / "policy.json").read_text())
+    del config["observation"]["params"]["tracking"]["k_along"]
+    (tmp_path / "policy.json").write_text(json.dumps(config))
+    OnnxPolicy(tmp_path, *limits)
+    config["observation"]["params"]["tracking"]["k_along"] = 0.3
+    (tmp_path / "policy.json").write_text(json.dumps(config))
+    with pytest.raises(ModelError, match="tracking.k_along = 0.3, this code has 0.15"):
+        OnnxPolicy(tmp_path, *limits)
+
+
 def test_a_residual_model_without_the_record_is_refused(tmp_path):
     """Its base controller's gains are unknown; a plain policy's observation does not depend on
     them (the previous stream policy, test_shipped_models, still loads)."""
