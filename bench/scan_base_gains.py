@@ -5,18 +5,23 @@ in each robustness cell, on worlds no evaluation or training uses.
 
 A set overrides fields of ``TrackingParams`` ("tracking") and ``StreamControllerParams``
 ("stream"); {} is the defaults. Prints one line per set: tracking error [m] and collision rate
-[%] per cell. Defaults: seeds 5000.. (held out: the evaluations use 0..99, training 10^6 and
-up, validation 900000..), 32 worlds x 1000 steps. A changed default means retraining every
-shipped policy (docs/TRAINING.md): this script only measures.
+[%] per cell, and with ``--encounters`` a second line: each canonical encounter's closest
+approach [m] and final error [m] (FAIL where the encounter test would fail). Defaults: seeds
+5000.. (held out: the evaluations use 0..99, training 10^6 and up, validation 900000..), 32
+worlds x 1000 steps. A changed default means retraining every shipped policy
+(docs/TRAINING.md): this script only measures.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+from typing import Callable
 
 from formation_control.controllers.stream import StreamController, StreamControllerParams
 from formation_control.controllers.tracking import TrackingParams
+from formation_control.encounters import run_encounters
+from formation_control.formation import FormationSetup
 from formation_control.profiles import cell_params
 from formation_control.robustness import ROBUSTNESS_CELLS
 from formation_control.rollout import run_episodes
@@ -25,13 +30,12 @@ from sim_world.params import WorldParams
 HELD_OUT_SEED0 = 5000
 
 
-def scan(gains: dict, cell: str, seed0: int, n_worlds: int, steps: int) -> dict[str, float]:
-    """Metrics of ``stream-controller`` with ``gains`` in ``cell``."""
-    params = cell_params(WorldParams(), cell)
+def factory(gains: dict, params: WorldParams) -> Callable[[FormationSetup], StreamController]:
+    """``stream-controller`` with ``gains``, for ``run_episodes`` or an encounter."""
     tracking = TrackingParams(**gains.get("tracking", {}))
     stream = StreamControllerParams(**gains.get("stream", {}))
 
-    def make(setup):
+    def make(setup: FormationSetup) -> StreamController:
         return StreamController(
             params,
             setup.slots_m,
@@ -41,8 +45,26 @@ def scan(gains: dict, cell: str, seed0: int, n_worlds: int, steps: int) -> dict[
             formation_slots_m=setup.formation_slots_m,
         )
 
-    metrics, _ = run_episodes(params, make, range(seed0, seed0 + n_worlds), steps)
+    return make
+
+
+def scan(gains: dict, cell: str, seed0: int, n_worlds: int, steps: int) -> dict[str, float]:
+    """Metrics of ``stream-controller`` with ``gains`` in ``cell``."""
+    params = cell_params(WorldParams(), cell)
+    seeds = range(seed0, seed0 + n_worlds)
+    metrics, _ = run_episodes(params, factory(gains, params), seeds, steps)
     return metrics.result()
+
+
+def encounters(gains: dict) -> str:
+    """Each canonical encounter's closest approach and final error with ``gains``."""
+    out = run_encounters(WorldParams(), ["stream-controller"], lambda _, p: factory(gains, p))
+    return " | ".join(
+        f"{scene} {r['clearance_min_m']:.3f} m / {r['final_error_m']:.2f} m"
+        + ("" if r["passed"] else " FAIL")
+        for scene, by_method in out.items()
+        for r in by_method.values()
+    )
 
 
 def main() -> None:
@@ -56,6 +78,9 @@ def main() -> None:
     parser.add_argument("--seed0", type=int, default=HELD_OUT_SEED0, help="first world seed")
     parser.add_argument("--worlds", type=int, default=32, help="worlds per cell (default 32)")
     parser.add_argument("--steps", type=int, default=1000, help="steps per world (default 1000)")
+    parser.add_argument(
+        "--encounters", action="store_true", help="also run the canonical encounters per set"
+    )
     args = parser.parse_args()
     try:
         sets = json.loads(args.sets)
@@ -72,6 +97,8 @@ def main() -> None:
             r = scan(gains, cell, args.seed0, args.worlds, args.steps)
             row.append(f"{cell} {r['tracking_error_m']:.3f} m {r['collision_rate_pct']:.3f} %")
         print(json.dumps(gains), "|", " | ".join(row), flush=True)
+        if args.encounters:
+            print("  encounters |", encounters(gains), flush=True)
 
 
 if __name__ == "__main__":
