@@ -22,6 +22,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from formation_control.avoidance.give_way import GiveWay
 from formation_control.avoidance.params import AvoidanceParams
 from formation_control.avoidance.stream import StreamAvoidance, bound_value, stream_value
 from formation_control.controllers.tracking import (
@@ -65,6 +66,25 @@ class StreamControllerParams:
     )
     travel_cone_deg: float = spec(
         25.0, "And so do returns within +/- this angle of the current heading [deg]", 0.0, 180.0
+    )
+    give_way_range_m: float = spec(
+        0.0,
+        "Brake for a moving neighbour on a collision course from the right within this "
+        "range (avoidance/give_way.py; 0 = off) [m]",
+        0.0,
+        100.0,
+    )
+    give_way_horizon_s: float = spec(
+        8.0, "Give way while the closest approach is at most this far ahead [s]", 0.0, 100.0
+    )
+    give_way_miss_m: float = spec(
+        0.5, "Give way while the predicted miss (centre to centre) is under this [m]", 0.0, 10.0
+    )
+    give_way_min_speed_mps: float = spec(
+        0.1, "A neighbour slower than this counts as standing (the lidar's) [m/s]", 0.0, 10.0
+    )
+    neighbour_velocity_filter: float = spec(
+        0.2, "EMA weight of a neighbour's relative velocity estimate per step", 0.0, 1.0
     )
 
 
@@ -133,12 +153,23 @@ class StreamController:
         self._travel_cone = np.abs(self.angles_rad) <= np.radians(
             self.gains.travel_cone_deg
         )  # (B,)
+        g = self.gains
+        self.give_way = GiveWay(
+            world.dt_s,
+            g.give_way_range_m,
+            g.give_way_horizon_s,
+            g.give_way_miss_m,
+            g.give_way_min_speed_mps,
+            g.neighbour_velocity_filter,
+        )
         self.cylinders = None  # the last step's (Cylinders, avoid flags (W, F, 2)), for display
         self._last: tuple | None = None  # the last act's inputs to the steering law
+        self._yielding: np.ndarray | None = None  # (W, F) bool: gives way this step; None: off
 
     def reset(self) -> None:
         self.tracking.reset()
         self.avoidance.reset()
+        self.give_way.reset()
 
     def act(self, m: Measurements, e_m: np.ndarray | None = None) -> np.ndarray:
         """[a, beta] (W, F, 2); ``e_m``: this step's estimate of the shared estimator
@@ -154,7 +185,9 @@ class StreamController:
         tracking = steer_to_inputs(
             speed, goal_rel, m, w, self.tracking.gains
         )  # = velocity_to_inputs(desired)
+        yielding = self.give_way.update(m) if self.gains.give_way_range_m > 0.0 else None
         self._last = (m, speed, goal_rel, cyl, avoid, tracking)  # what act_with_gain reuses
+        self._yielding = yielding
         return self._law(self.gains.k_stream)
 
     def act_with_gain(self, k_stream: np.ndarray) -> np.ndarray:
@@ -164,7 +197,17 @@ class StreamController:
         return self._law(np.asarray(k_stream, dtype=float)[..., None])
 
     def _law(self, k_stream: float | np.ndarray) -> np.ndarray:
-        """The steering law on the last ``act``'s inputs; ``k_stream`` a number or (W, F, 1)."""
+        """The steering law on the last ``act``'s inputs, braking where the follower gives way
+        (the heading still steered); ``k_stream`` a number or (W, F, 1)."""
+        inputs = self._steer(k_stream)
+        if self._yielding is None or not self._yielding.any():
+            return inputs
+        brake = -self.tracking.gains.k_speed * self._last[0].speed_mps  # a = k_speed (0 - v)
+        accel = np.where(self._yielding, np.minimum(inputs[..., 0], brake), inputs[..., 0])
+        return np.stack([accel, inputs[..., 1]], axis=-1)
+
+    def _steer(self, k_stream: float | np.ndarray) -> np.ndarray:
+        """Tracking, or the avoiding law where a side avoids."""
         g, w, ap = self.gains, self.world, self.avoidance.p
         m, speed, goal_rel, cyl, avoid, tracking = self._last
         if not avoid.any():  # nobody avoids (one robot: most steps): the avoiding law's

@@ -112,8 +112,18 @@ def check_compatible(config: dict, a_max_mps2: float, beta_max_radps2: float) ->
 
 
 # Observation parameters added to the code after models were exported, each with the value
-# that gives the code before it: a record made then lacks the key and was trained with that.
-ADDED_OBSERVATION_PARAMS = {"tracking": {"k_along": 0.15}}
+# that gives the code before it: a record made then lacks the key and was trained with that
+# (give way is off at range 0, whatever its other settings).
+ADDED_OBSERVATION_PARAMS = {
+    "tracking": {"k_along": 0.15},
+    "stream_controller": {
+        "give_way_range_m": 0.0,
+        "give_way_horizon_s": 8.0,
+        "give_way_miss_m": 0.5,
+        "give_way_min_speed_mps": 0.1,
+        "neighbour_velocity_filter": 0.2,
+    },
+}
 
 
 def with_added_params(trained: dict) -> dict:

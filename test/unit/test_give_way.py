@@ -1,0 +1,98 @@
+"""Give way (``avoidance/give_way.py``): brake for a moving neighbour on a collision course from
+the right, and only then."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from formation_control.avoidance.give_way import GiveWay
+from formation_control.encounters import SCENES, run_scene, scene_world
+from sim_world.params import WorldParams
+from sim_world.sensing import Measurements
+
+DT_S = 0.1
+
+
+def measure(own_m, heading_rad, speed_mps, other_m) -> Measurements:
+    """One follower (agent 1) seeing the navigator (agent 0, far away) and one neighbour
+    (agent 2), noiselessly; the own entry is nan as in ``World.measure``."""
+    d = np.asarray(other_m, dtype=float) - own_m
+    return Measurements(
+        scan_m=np.full((1, 1, 120), np.inf),
+        speed_mps=np.array([[speed_mps]]),
+        heading_rad=np.array([[heading_rad]]),
+        yaw_rate_radps=np.zeros((1, 1)),
+        range_m=np.array([[[20.0, np.nan, np.hypot(*d)]]]),
+        bearing_rad=np.array([[[0.0, np.nan, np.arctan2(d[1], d[0]) - heading_rad]]]),
+        in_range=np.array([[[False, False, True]]]),
+        broadcast_bearing_rad=np.zeros((1, 1)),
+        broadcast_valid=np.zeros((1, 1), dtype=bool),
+    )
+
+
+def run(other_start_m, other_velocity_mps, steps=120, own_speed_mps=0.3) -> list[bool]:
+    """The robot drives along +x from the origin at ``own_speed``; the neighbour moves
+    straight. Returns the per-step answers."""
+    rule = GiveWay(
+        DT_S, range_m=3.0, horizon_s=8.0, miss_m=0.5, min_speed_mps=0.1, velocity_filter=0.2
+    )
+    own, other = np.zeros(2), np.asarray(other_start_m, dtype=float)
+    answers = []
+    for _ in range(steps):
+        answers.append(bool(rule.update(measure(own, 0.0, own_speed_mps, other))[0, 0]))
+        own = own + [own_speed_mps * DT_S, 0.0]
+        other = other + np.asarray(other_velocity_mps) * DT_S
+    return answers
+
+
+def test_gives_way_to_a_crosser_from_the_right_until_it_has_crossed():
+    """Both reach (3, 0) at 10 s, the neighbour at a constant bearing of -45 deg: the robot
+    gives way once within range_m (3 m, from 2.9 s on) and holds it while the range falls
+    (here, the robot driving on regardless, until they meet)."""
+    answers = run([3.0, -3.0], [0.0, 0.3])
+    first = answers.index(True)
+    assert 28 <= first <= 32
+    assert all(answers[first:95])
+    assert not any(answers[105:])  # past each other: the range grows
+
+
+@pytest.mark.parametrize(
+    "start, velocity, why",
+    [
+        ([3.0, 3.0], [0.0, -0.3], "from the left: the other gives way"),
+        ([2.0, -0.3], [0.0, 0.0], "standing: the lidar avoidance's"),
+        ([0.0, -0.6], [0.3, 0.0], "abeam, the same velocity: no closing"),
+        ([3.0, -3.0], [0.0, -0.3], "on the right, moving away"),
+    ],
+)
+def test_does_not_give_way_otherwise(start, velocity, why):
+    assert not any(run(start, velocity)), why
+
+
+def test_a_fast_tracking_law_passes_the_crossing_only_by_giving_way():
+    """k_along 0.3 keeps the follower close enough to its slot to meet the crosser (session
+    23's finding); giving way within 2.5 m passes the encounter."""
+    from formation_control.controllers.stream import StreamController, StreamControllerParams
+    from formation_control.controllers.tracking import TrackingParams
+
+    scene = next(s for s in SCENES if s.name == "crossing")
+
+    def factory(give_way_range_m):
+        def make(setup):
+            return StreamController(
+                world,
+                setup.slots_m,
+                setup.beam_angles_rad,
+                gains=StreamControllerParams(give_way_range_m=give_way_range_m),
+                tracking=TrackingParams(k_along=0.3),
+                formation_slots_m=setup.formation_slots_m,
+            )
+
+        return make
+
+    world = scene_world(WorldParams(), scene).params
+    without = run_scene(WorldParams(), scene, factory(0.0))
+    with_rule = run_scene(WorldParams(), scene, factory(2.5))
+    assert not without["passed"] and without["clearance_min_m"] < 0.1
+    assert with_rule["passed"] and with_rule["clearance_min_m"] > 0.5
