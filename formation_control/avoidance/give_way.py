@@ -8,7 +8,8 @@ neighbour's velocity relative to the robot from successive range/bearing measure
 predicts the closest point of approach (CPA). The robot starts to give way (brakes to a stop)
 when a neighbour that moves, within ``range_m`` and on its right (bearing -112.5 to 0 deg,
 the sea's give-way sector), is predicted to pass closer than ``miss_m`` within
-``horizon_s``, and keeps giving way until the range stops falling (the neighbour has crossed:
+``horizon_s`` for ``confirm_steps`` steps in a row (noise makes brief false courses), and
+keeps giving way until the range stops falling (the neighbour has crossed:
 braking moves the predicted miss away, and without this hold the robot would creep on); a
 neighbour on the left is left to give way itself, so two followers running this rule never
 both stop. A standing neighbour is the lidar avoidance's.
@@ -36,11 +37,14 @@ class GiveWay:
         miss_m: float,
         min_speed_mps: float,
         velocity_filter: float,
+        confirm_steps: int = 1,
     ) -> None:
         """``velocity_filter``: EMA weight per step of the relative velocity estimate (the
         process noise moves every robot each step, so a single difference is mostly noise)."""
         self.dt_s, self.range_m, self.horizon_s = dt_s, range_m, horizon_s
         self.miss_m, self.min_speed_mps, self.weight = miss_m, min_speed_mps, velocity_filter
+        self.confirm_steps = confirm_steps
+        self._course_steps: np.ndarray | None = None  # (W, F, K) steps the course has held
         self._prev_m: np.ndarray | None = None  # (W, F, K, 2) last relative positions, world
         self._velocity_mps: np.ndarray | None = None  # (W, F, K, 2) relative velocity estimate
         self._giving: np.ndarray | None = None  # (W, F, K) bool: giving way to neighbour k
@@ -48,6 +52,7 @@ class GiveWay:
 
     def reset(self) -> None:
         self._prev_m = self._velocity_mps = self._giving = self.yielding = None
+        self._course_steps = None
 
     def update(self, m: Measurements) -> np.ndarray:
         """Whether each follower gives way this step (W, F) bool."""
@@ -74,7 +79,10 @@ class GiveWay:
         bearing = m.bearing_rad[..., 1:]
         on_right = (bearing >= GIVE_WAY_SECTOR_RAD[0]) & (bearing < GIVE_WAY_SECTOR_RAD[1])
         held = (r < self.range_m) & moving & (closing < 0.0)  # nan ranges compare False
-        start = held & on_right & (t_cpa < self.horizon_s) & (miss < self.miss_m)
-        self._giving = start if self._giving is None else start | (self._giving & held)
+        course = held & on_right & (t_cpa < self.horizon_s) & (miss < self.miss_m)
+        if self._giving is None:
+            self._giving, self._course_steps = np.zeros_like(course), np.zeros(course.shape, int)
+        self._course_steps = np.where(course, self._course_steps + 1, 0)
+        self._giving = (self._course_steps >= self.confirm_steps) | (self._giving & held)
         self.yielding = self._giving.any(axis=-1)
         return self.yielding

@@ -86,6 +86,9 @@ class StreamControllerParams:
     neighbour_velocity_filter: float = spec(
         0.2, "EMA weight of a neighbour's relative velocity estimate per step", 0.0, 1.0
     )
+    give_way_confirm_steps: int = spec(
+        5, "Steps in a row a collision course must hold before giving way", 1, 1000
+    )
 
 
 def flow_direction(centre_m: np.ndarray, radius_m: np.ndarray) -> np.ndarray:
@@ -161,6 +164,7 @@ class StreamController:
             g.give_way_miss_m,
             g.give_way_min_speed_mps,
             g.neighbour_velocity_filter,
+            g.give_way_confirm_steps,
         )
         self.cylinders = None  # the last step's (Cylinders, avoid flags (W, F, 2)), for display
         self._last: tuple | None = None  # the last act's inputs to the steering law

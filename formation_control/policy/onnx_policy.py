@@ -122,6 +122,7 @@ ADDED_OBSERVATION_PARAMS = {
         "give_way_miss_m": 0.5,
         "give_way_min_speed_mps": 0.1,
         "neighbour_velocity_filter": 0.2,
+        "give_way_confirm_steps": 5,
     },
 }
 

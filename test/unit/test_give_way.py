@@ -31,12 +31,19 @@ def measure(own_m, heading_rad, speed_mps, other_m) -> Measurements:
     )
 
 
-def run(other_start_m, other_velocity_mps, steps=120, own_speed_mps=0.3) -> list[bool]:
-    """The robot drives along +x from the origin at ``own_speed``; the neighbour moves
-    straight. Returns the per-step answers."""
+def run(other_start_m, other_velocity_mps, steps=120, confirm_steps=1) -> list[bool]:
+    """The robot drives along +x from the origin at 0.3 m/s; the neighbour moves straight.
+    Returns the per-step answers."""
     rule = GiveWay(
-        DT_S, range_m=3.0, horizon_s=8.0, miss_m=0.5, min_speed_mps=0.1, velocity_filter=0.2
+        DT_S,
+        range_m=3.0,
+        horizon_s=8.0,
+        miss_m=0.5,
+        min_speed_mps=0.1,
+        velocity_filter=0.2,
+        confirm_steps=confirm_steps,
     )
+    own_speed_mps = 0.3
     own, other = np.zeros(2), np.asarray(other_start_m, dtype=float)
     answers = []
     for _ in range(steps):
@@ -55,6 +62,8 @@ def test_gives_way_to_a_crosser_from_the_right_until_it_has_crossed():
     assert 28 <= first <= 32
     assert all(answers[first:95])
     assert not any(answers[105:])  # past each other: the range grows
+    confirmed = run([3.0, -3.0], [0.0, 0.3], confirm_steps=10)
+    assert confirmed.index(True) == first + 9
 
 
 @pytest.mark.parametrize(
@@ -72,7 +81,7 @@ def test_does_not_give_way_otherwise(start, velocity, why):
 
 def test_a_fast_tracking_law_passes_the_crossing_only_by_giving_way():
     """k_along 0.3 keeps the follower close enough to its slot to meet the crosser (session
-    23's finding); giving way within 2.5 m passes the encounter."""
+    23's finding); giving way within 1.5 m (a course held 5 steps) passes the encounter."""
     from formation_control.controllers.stream import StreamController, StreamControllerParams
     from formation_control.controllers.tracking import TrackingParams
 
@@ -93,6 +102,6 @@ def test_a_fast_tracking_law_passes_the_crossing_only_by_giving_way():
 
     world = scene_world(WorldParams(), scene).params
     without = run_scene(WorldParams(), scene, factory(0.0))
-    with_rule = run_scene(WorldParams(), scene, factory(2.5))
+    with_rule = run_scene(WorldParams(), scene, factory(1.5))
     assert not without["passed"] and without["clearance_min_m"] < 0.1
-    assert with_rule["passed"] and with_rule["clearance_min_m"] > 0.5
+    assert with_rule["passed"] and with_rule["clearance_min_m"] > 0.3
