@@ -4,15 +4,17 @@ The lidar avoidance (``stream.py``) models what it sees as standing cylinders, s
 that crosses the path is taken for one beside it and passed on the side it is heading to:
 the robot turns into it (issue 12's ``crossing`` encounter with a fast tracking law). A moving
 neighbour on a collision course keeps a constant bearing; this rule estimates each
-neighbour's velocity relative to the robot from successive range/bearing measurements and
-predicts the closest point of approach (CPA). The robot starts to give way (brakes to a stop)
-when a neighbour that moves, within ``range_m`` and on its right (bearing -112.5 to 0 deg,
-the sea's give-way sector), is predicted to pass closer than ``miss_m`` within
-``horizon_s`` for ``confirm_steps`` steps in a row (noise makes brief false courses), and
-keeps giving way until the range stops falling (the neighbour has crossed:
-braking moves the predicted miss away, and without this hold the robot would creep on); a
-neighbour on the left is left to give way itself, so two followers running this rule never
-both stop. A standing neighbour is the lidar avoidance's.
+neighbour's world velocity from successive range/bearing measurements and the robot's own
+odometry (filtered: the neighbour's velocity changes slowly, the measurements are noisy),
+takes the robot's own velocity as it is now, and predicts the closest point of approach
+(CPA). The robot starts to give way (brakes to a stop) when a neighbour that moves, within
+``range_m`` and on its right (bearing -112.5 deg up to, not including, 0 deg: the sea's
+give-way sector; one dead ahead is the lidar's), is predicted to pass closer than ``miss_m``
+within ``horizon_s`` for ``confirm_steps`` steps in a row (noise makes brief false courses),
+and keeps giving way until the range stops falling (the neighbour has crossed: braking moves
+the predicted miss away, and without this hold the robot would creep on). A neighbour on the
+left is left to give way itself, so two followers running this rule never both stop. A
+standing neighbour is the lidar avoidance's.
 
 numpy only (no ROS): arrays shaped (W, F, ...), one row per follower controlled here.
 """
@@ -37,42 +39,44 @@ class GiveWay:
         miss_m: float,
         min_speed_mps: float,
         velocity_filter: float,
-        confirm_steps: int = 1,
+        confirm_steps: int,
     ) -> None:
-        """``velocity_filter``: EMA weight per step of the relative velocity estimate (the
+        """``velocity_filter``: EMA weight per step of a neighbour's velocity estimate (the
         process noise moves every robot each step, so a single difference is mostly noise)."""
         self.dt_s, self.range_m, self.horizon_s = dt_s, range_m, horizon_s
         self.miss_m, self.min_speed_mps, self.weight = miss_m, min_speed_mps, velocity_filter
         self.confirm_steps = confirm_steps
         self._course_steps: np.ndarray | None = None  # (W, F, K) steps the course has held
         self._prev_m: np.ndarray | None = None  # (W, F, K, 2) last relative positions, world
-        self._velocity_mps: np.ndarray | None = None  # (W, F, K, 2) relative velocity estimate
+        self._prev_own_mps: np.ndarray | None = None  # (W, F, 1, 2) last own velocity, world
+        self._velocity_mps: np.ndarray | None = None  # (W, F, K, 2) neighbour velocity, world
         self._giving: np.ndarray | None = None  # (W, F, K) bool: giving way to neighbour k
         self.yielding: np.ndarray | None = None  # (W, F) bool, the last update's answer
 
     def reset(self) -> None:
-        self._prev_m = self._velocity_mps = self._giving = self.yielding = None
-        self._course_steps = None
+        self._prev_m = self._prev_own_mps = self._velocity_mps = None
+        self._giving = self._course_steps = self.yielding = None
 
     def update(self, m: Measurements) -> np.ndarray:
         """Whether each follower gives way this step (W, F) bool."""
         world_bearing = m.bearing_rad[..., 1:] + m.heading_rad[..., None]  # (W, F, K) followers
         r = np.where(m.in_range[..., 1:], m.range_m[..., 1:], np.nan)
         rel = np.stack([r * np.cos(world_bearing), r * np.sin(world_bearing)], axis=-1)
+        own = (
+            m.speed_mps[..., None]
+            * np.stack([np.cos(m.heading_rad), np.sin(m.heading_rad)], axis=-1)
+        )[..., None, :]  # (W, F, 1, 2)
         if self._velocity_mps is None:
             self._velocity_mps = np.zeros_like(rel)
-        elif self._prev_m is not None:
-            sample = (rel - self._prev_m) / self.dt_s
+        else:
+            sample = (rel - self._prev_m) / self.dt_s + self._prev_own_mps
             ok = np.isfinite(sample)
             self._velocity_mps = np.where(
                 ok, self._velocity_mps + self.weight * (sample - self._velocity_mps), 0.0
             )  # a track starts again from rest when the neighbour was not heard
-        self._prev_m = rel
-        v = self._velocity_mps  # (W, F, K, 2): the neighbour's velocity relative to the robot
-        own = m.speed_mps[..., None] * np.stack(
-            [np.cos(m.heading_rad), np.sin(m.heading_rad)], axis=-1
-        )  # (W, F, 2)
-        moving = np.linalg.norm(v + own[..., None, :], axis=-1) > self.min_speed_mps
+        self._prev_m, self._prev_own_mps = rel, own
+        v = self._velocity_mps - own  # (W, F, K, 2): the neighbour's velocity relative to ours
+        moving = np.linalg.norm(self._velocity_mps, axis=-1) > self.min_speed_mps
         closing = np.sum(rel * v, axis=-1)  # (W, F, K) < 0 while the range falls
         t_cpa = -closing / np.maximum(np.sum(v * v, axis=-1), 1e-9)
         miss = np.linalg.norm(rel + v * t_cpa[..., None], axis=-1)  # centre to centre

@@ -31,9 +31,11 @@ def measure(own_m, heading_rad, speed_mps, other_m) -> Measurements:
     )
 
 
-def run(other_start_m, other_velocity_mps, steps=120, confirm_steps=1) -> list[bool]:
-    """The robot drives along +x from the origin at 0.3 m/s; the neighbour moves straight.
-    Returns the per-step answers."""
+def run(
+    other_start_m, other_velocity_mps, steps=120, confirm_steps=1, own_accel_mps2=0.0
+) -> list[bool]:
+    """The robot drives along +x from the origin at 0.3 m/s, or from 0.5 m/s braking at
+    ``own_accel`` < 0 to a stop; the neighbour moves straight. Returns the per-step answers."""
     rule = GiveWay(
         DT_S,
         range_m=3.0,
@@ -43,13 +45,14 @@ def run(other_start_m, other_velocity_mps, steps=120, confirm_steps=1) -> list[b
         velocity_filter=0.2,
         confirm_steps=confirm_steps,
     )
-    own_speed_mps = 0.3
+    own_speed_mps = 0.3 if own_accel_mps2 == 0.0 else 0.5
     own, other = np.zeros(2), np.asarray(other_start_m, dtype=float)
     answers = []
     for _ in range(steps):
         answers.append(bool(rule.update(measure(own, 0.0, own_speed_mps, other))[0, 0]))
         own = own + [own_speed_mps * DT_S, 0.0]
         other = other + np.asarray(other_velocity_mps) * DT_S
+        own_speed_mps = max(own_speed_mps + own_accel_mps2 * DT_S, 0.0)
     return answers
 
 
@@ -67,16 +70,17 @@ def test_gives_way_to_a_crosser_from_the_right_until_it_has_crossed():
 
 
 @pytest.mark.parametrize(
-    "start, velocity, why",
+    "start, velocity, accel, why",
     [
-        ([3.0, 3.0], [0.0, -0.3], "from the left: the other gives way"),
-        ([2.0, -0.3], [0.0, 0.0], "standing: the lidar avoidance's"),
-        ([0.0, -0.6], [0.3, 0.0], "abeam, the same velocity: no closing"),
-        ([3.0, -3.0], [0.0, -0.3], "on the right, moving away"),
+        ([3.0, 3.0], [0.0, -0.3], 0.0, "from the left: the other gives way"),
+        ([2.0, -0.3], [0.0, 0.0], 0.0, "standing: the lidar avoidance's"),
+        ([0.6, -0.3], [0.0, 0.0], -0.3125, "standing, while the robot brakes hard"),
+        ([0.0, -0.6], [0.3, 0.0], 0.0, "abeam, the same velocity: no closing"),
+        ([3.0, -3.0], [0.0, -0.3], 0.0, "on the right, moving away"),
     ],
 )
-def test_does_not_give_way_otherwise(start, velocity, why):
-    assert not any(run(start, velocity)), why
+def test_does_not_give_way_otherwise(start, velocity, accel, why):
+    assert not any(run(start, velocity, own_accel_mps2=accel)), why
 
 
 def test_a_fast_tracking_law_passes_the_crossing_only_by_giving_way():
