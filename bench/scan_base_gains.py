@@ -22,18 +22,42 @@ from formation_control.controllers.stream import StreamController, StreamControl
 from formation_control.controllers.tracking import TrackingParams
 from formation_control.encounters import run_encounters
 from formation_control.formation import FormationSetup
-from formation_control.profiles import cell_params
+from formation_control.profiles import cell_params, parse_cell
 from formation_control.robustness import ROBUSTNESS_CELLS
 from formation_control.rollout import run_episodes
-from sim_world.params import WorldParams
+from sim_world.params import WorldParams, from_mapping, param_specs
 
 HELD_OUT_SEED0 = 5000
+GROUPS = {"tracking": TrackingParams, "stream": StreamControllerParams}
+
+
+def checked_gains(gains: object) -> tuple[TrackingParams, StreamControllerParams]:
+    """A gain set's parameters; ValueError with a one-line reason for a set that is not an
+    object of known groups and fields, or a value outside its range."""
+    if not isinstance(gains, dict):
+        raise ValueError("is not a JSON object")
+    unknown = sorted(set(gains) - set(GROUPS))
+    if unknown:
+        raise ValueError(f"unknown group(s) {', '.join(unknown)} (known: {', '.join(GROUPS)})")
+    out = []
+    for group, cls in GROUPS.items():
+        values = gains.get(group, {})
+        if not isinstance(values, dict):
+            raise ValueError(f"{group} is not a JSON object")
+        params = from_mapping(cls, values, group)
+        for name, (_, limits) in param_specs(cls).items():
+            value = getattr(params, name)
+            if name in values and not limits.allows(value):
+                raise ValueError(
+                    f"{group}.{name} = {value} is outside [{limits.min}, {limits.max}]"
+                )
+        out.append(params)
+    return out[0], out[1]
 
 
 def factory(gains: dict, params: WorldParams) -> Callable[[FormationSetup], StreamController]:
     """``stream-controller`` with ``gains``, for ``run_episodes`` or an encounter."""
-    tracking = TrackingParams(**gains.get("tracking", {}))
-    stream = StreamControllerParams(**gains.get("stream", {}))
+    tracking, stream = checked_gains(gains)
 
     def make(setup: FormationSetup) -> StreamController:
         return StreamController(
@@ -86,14 +110,22 @@ def main() -> None:
         sets = json.loads(args.sets)
     except json.JSONDecodeError as exc:
         parser.error(f"--sets is not JSON: {exc.msg}")
-    for gains in sets:
+    if not isinstance(sets, list):
+        parser.error("--sets is not a JSON list of gain sets")
+    for gains in sets:  # every set and cell checked before the first runs
         try:
-            TrackingParams(**gains.get("tracking", {}))
-            StreamControllerParams(**gains.get("stream", {}))
-        except (TypeError, AttributeError) as exc:
+            checked_gains(gains)
+        except ValueError as exc:
             parser.error(f"gain set {json.dumps(gains)}: {exc}")
+    cells = [c.strip() for c in args.cells.split(",")]
+    for cell in cells:
+        try:
+            parse_cell(cell)
+        except ValueError as exc:
+            parser.error(str(exc))
+    for gains in sets:
         row = []
-        for cell in args.cells.split(","):
+        for cell in cells:
             r = scan(gains, cell, args.seed0, args.worlds, args.steps)
             row.append(f"{cell} {r['tracking_error_m']:.3f} m {r['collision_rate_pct']:.3f} %")
         print(json.dumps(gains), "|", " | ".join(row), flush=True)

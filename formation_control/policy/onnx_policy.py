@@ -143,10 +143,16 @@ def params_problem(trained: dict, ours: dict) -> str | None:
     for group in sorted(set(trained) | set(ours)):
         a, b = trained.get(group, {}), ours.get(group, {})
         for name in sorted(set(a) | set(b)):
-            if a.get(name) != b.get(name):
+            if name not in b:
                 return (
-                    f"model trained with {group}.{name} = {a.get(name)!r}, "
-                    f"this code has {b.get(name)!r}"
+                    f"model trained with {group}.{name} = {a[name]!r}, "
+                    "a parameter this code does not have"
+                )
+            if name not in a:
+                return f"model records no {group}.{name}, this code has {b[name]!r}"
+            if a[name] != b[name]:
+                return (
+                    f"model trained with {group}.{name} = {a[name]!r}, this code has {b[name]!r}"
                 )
     return None
 

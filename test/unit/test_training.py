@@ -112,18 +112,27 @@ def test_a_model_records_its_observation_params_and_is_refused_where_they_differ
     for runtime in (OnnxPolicy, TorchPolicy):
         with pytest.raises(ModelError, match=said):
             runtime(tmp_path, *limits)
+    config["observation"]["params"]["tracking"]["k_speed"] = 5.0
+    config["observation"]["params"]["tracking"]["k_sped"] = 5.0  # a key this code lacks
+    (tmp_path / "policy.json").write_text(json.dumps(config))
+    with pytest.raises(ModelError, match="k_sped = 5.0, a parameter this code does not have"):
+        OnnxPolicy(tmp_path, *limits)
 
 
 def test_a_record_made_before_a_parameter_was_added_counts_it_at_its_old_value(tmp_path):
-    """``tracking.k_along`` (session 23) split the along-track gain from k_pos; the models
-    exported before lack it and were trained with the along-track gain at 0.15: they load, and
-    a record of another value is refused."""
+    """``tracking.k_along`` (session 23) split the along-track gain from k_pos, and give way
+    (session 24) added ``stream_controller.give_way_*``; the models exported before lack them
+    and were trained with the along-track gain at 0.15 and no give way: they load, and a
+    record of another value is refused."""
     limits = WorldParams().a_max_mps2, WorldParams().beta_max_radps2
     export_policy(
         Actor(WIDTH, (8,), "tanh"), WorldParams(), tmp_path, {}, "test", np.random.default_rng(0)
     )
     config = json.loads((tmp_path / "policy.json").read_text())
     del config["observation"]["params"]["tracking"]["k_along"]
+    base = config["observation"]["params"]["stream_controller"]
+    for name in [n for n in base if n.startswith("give_way") or n.startswith("neighbour")]:
+        del base[name]
     (tmp_path / "policy.json").write_text(json.dumps(config))
     OnnxPolicy(tmp_path, *limits)
     config["observation"]["params"]["tracking"]["k_along"] = 0.3
