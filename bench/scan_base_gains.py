@@ -25,7 +25,7 @@ from formation_control.formation import FormationSetup
 from formation_control.profiles import cell_params, parse_cell
 from formation_control.robustness import ROBUSTNESS_CELLS
 from formation_control.rollout import run_episodes
-from sim_world.params import WorldParams, from_mapping, param_specs
+from sim_world.params import WorldParams, from_mapping, range_problem
 
 HELD_OUT_SEED0 = 5000
 GROUPS = {"tracking": TrackingParams, "stream": StreamControllerParams}
@@ -45,12 +45,9 @@ def checked_gains(gains: object) -> tuple[TrackingParams, StreamControllerParams
         if not isinstance(values, dict):
             raise ValueError(f"{group} is not a JSON object")
         params = from_mapping(cls, values, group)
-        for name, (_, limits) in param_specs(cls).items():
-            value = getattr(params, name)
-            if name in values and not limits.allows(value):
-                raise ValueError(
-                    f"{group}.{name} = {value} is outside [{limits.min}, {limits.max}]"
-                )
+        problem = range_problem(params, values)
+        if problem:
+            raise ValueError(f"{group}: {problem}")
         out.append(params)
     return out[0], out[1]
 

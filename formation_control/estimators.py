@@ -22,13 +22,7 @@ def neighbour_error(
     every follower's slot by agent id (agent j + 1 has row j): each follower knows the formation.
     (W, F, 2); nan where none is heard."""
     k = min(m.range_m.shape[-1] - 1, len(formation_slots_m))
-    world_bearing = (
-        m.bearing_rad[..., 1 : k + 1] + m.heading_rad[..., None]
-    )  # (W, F, k) bearing to agent j
-    r = m.range_m[..., 1 : k + 1]
-    r_ij = np.stack(
-        [r * np.cos(world_bearing), r * np.sin(world_bearing)], axis=-1
-    )  # (W, F, k, 2)
+    r_ij = m.agent_offsets_m()[..., 1 : k + 1, :]  # (W, F, k, 2)
     each = formation_slots_m[None, None, :k] - slots_m[None, :, None, :] - r_ij  # (W, F, k, 2)
     heard = m.in_range[..., 1 : k + 1]  # (W, F, k)
     n = heard.sum(axis=-1)[..., None]  # (W, F, 1)
@@ -50,9 +44,7 @@ class NavigatorVelocityEstimator:
 
     def update(self, e_m: np.ndarray, m: Measurements) -> np.ndarray:
         """``e_m`` (W, F, 2) measured tracking error (nan = not heard). Returns (W, F, 2)."""
-        own = m.speed_mps[..., None] * np.stack(
-            [np.cos(m.heading_rad), np.sin(m.heading_rad)], axis=-1
-        )
+        own = m.own_velocity_mps()
         if self.estimate_mps is None:
             self.estimate_mps = np.zeros_like(e_m)
         elif self._prev_e is not None:
@@ -103,10 +95,7 @@ class ErrorEstimator:
         if self._e_est is None:
             self._e_est = np.zeros_like(e)  # followers start on their slots
         else:
-            own = m.speed_mps[..., None] * np.stack(
-                [np.cos(m.heading_rad), np.sin(m.heading_rad)], axis=-1
-            )
-            self._e_est = self._e_est + self.dt_s * (own - v0)
+            self._e_est = self._e_est + self.dt_s * (m.own_velocity_mps() - v0)
         fallback = np.where(
             np.isfinite(e), e, neighbour_error(m, self.slots_m, self.formation_slots_m)
         )

@@ -37,6 +37,23 @@ class ParamSpec:
         )
 
 
+def range_problem(params: Any, names: Any = None) -> str | None:
+    """The first field of a parameter dataclass (of ``names``, default all) that is not an
+    integer where its default is one, or lies outside its spec's range, as a phrase; or None."""
+    for f in dataclasses.fields(params):
+        s: ParamSpec | None = f.metadata.get("spec")
+        value = getattr(params, f.name)
+        if s is None or isinstance(value, tuple) or (names is not None and f.name not in names):
+            continue
+        if type(f.default) is int and (
+            isinstance(value, bool) or not isinstance(value, numbers.Integral)
+        ):
+            return f"parameter {f.name}={value!r} must be an integer"
+        if not s.allows(value):
+            return f"parameter {f.name}={value} is outside [{s.min}, {s.max}]"
+    return None
+
+
 def spec(
     default: Any,
     description: str,
@@ -157,17 +174,9 @@ class WorldParams:
     )
 
     def __post_init__(self) -> None:
-        for f in dataclasses.fields(self):
-            s: ParamSpec | None = f.metadata.get("spec")
-            value = getattr(self, f.name)
-            if s is None or isinstance(value, tuple):
-                continue
-            if type(f.default) is int and (
-                isinstance(value, bool) or not isinstance(value, numbers.Integral)
-            ):
-                raise ValueError(f"parameter {f.name}={value!r} must be an integer")
-            if not s.allows(value):
-                raise ValueError(f"parameter {f.name}={value} is outside [{s.min}, {s.max}]")
+        problem = range_problem(self)
+        if problem:
+            raise ValueError(problem)
         if self.slot_angles_deg and len(self.slot_angles_deg) != self.n_followers:
             raise ValueError(
                 f"slot_angles_deg has {len(self.slot_angles_deg)} entries "

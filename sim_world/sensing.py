@@ -30,6 +30,19 @@ class Measurements:
     broadcast_bearing_rad: np.ndarray  # (W, F) theta_0i broadcast by the navigator (world frame)
     broadcast_valid: np.ndarray  # (W, F) bool: follower i hears the navigator
 
+    def own_velocity_mps(self) -> np.ndarray:
+        """v_i [cos alpha_i, sin alpha_i] from odometry, world frame: (W, F, 2)."""
+        return self.speed_mps[..., None] * np.stack(
+            [np.cos(self.heading_rad), np.sin(self.heading_rad)], axis=-1
+        )
+
+    def agent_offsets_m(self) -> np.ndarray:
+        """r_ij = p_j - p_i from range and bearing, turned by the own heading into the world
+        frame: (W, F, N, 2); nan at the own entry."""
+        world_bearing = self.bearing_rad + self.heading_rad[..., None]
+        r = self.range_m
+        return np.stack([r * np.cos(world_bearing), r * np.sin(world_bearing)], axis=-1)
+
     def relative_to_navigator(self) -> np.ndarray:
         """z_i = d_i0 [cos theta_0i, sin theta_0i], eq. (8): (W, F, 2); nan where not heard."""
         d = np.where(self.broadcast_valid & self.in_range[..., 0], self.range_m[..., 0], np.nan)

@@ -59,15 +59,13 @@ class GiveWay:
 
     def update(self, m: Measurements) -> np.ndarray:
         """Whether each follower gives way this step (W, F) bool."""
-        world_bearing = m.bearing_rad[..., 1:] + m.heading_rad[..., None]  # (W, F, K) followers
-        r = np.where(m.in_range[..., 1:], m.range_m[..., 1:], np.nan)
-        rel = np.stack([r * np.cos(world_bearing), r * np.sin(world_bearing)], axis=-1)
-        own = (
-            m.speed_mps[..., None]
-            * np.stack([np.cos(m.heading_rad), np.sin(m.heading_rad)], axis=-1)
-        )[..., None, :]  # (W, F, 1, 2)
+        heard = m.in_range[..., 1:]  # (W, F, K) the followers
+        r = np.where(heard, m.range_m[..., 1:], np.nan)
+        rel = np.where(heard[..., None], m.agent_offsets_m()[..., 1:, :], np.nan)  # (W, F, K, 2)
+        own = m.own_velocity_mps()[..., None, :]  # (W, F, 1, 2)
         if self._velocity_mps is None:
             self._velocity_mps = np.zeros_like(rel)
+            self._giving, self._course_steps = np.zeros(r.shape, bool), np.zeros(r.shape, int)
         else:
             sample = (rel - self._prev_m) / self.dt_s + self._prev_own_mps
             ok = np.isfinite(sample)
@@ -84,8 +82,6 @@ class GiveWay:
         on_right = (bearing >= GIVE_WAY_SECTOR_RAD[0]) & (bearing < GIVE_WAY_SECTOR_RAD[1])
         held = (r < self.range_m) & moving & (closing < 0.0)  # nan ranges compare False
         course = held & on_right & (t_cpa < self.horizon_s) & (miss < self.miss_m)
-        if self._giving is None:
-            self._giving, self._course_steps = np.zeros_like(course), np.zeros(course.shape, int)
         self._course_steps = np.where(course, self._course_steps + 1, 0)
         self._giving = (self._course_steps >= self.confirm_steps) | (self._giving & held)
         self.yielding = self._giving.any(axis=-1)

@@ -84,7 +84,7 @@ class StreamControllerParams:
         0.1, "A neighbour slower than this counts as standing (the lidar's) [m/s]", 0.0, 10.0
     )
     neighbour_velocity_filter: float = spec(
-        0.2, "EMA weight of a neighbour's relative velocity estimate per step", 0.0, 1.0
+        0.2, "EMA weight of a neighbour's velocity estimate per step", 0.0, 1.0
     )
     give_way_confirm_steps: int = spec(
         5, "Steps in a row a collision course must hold before giving way", 1, 1000
@@ -189,9 +189,8 @@ class StreamController:
         tracking = steer_to_inputs(
             speed, goal_rel, m, w, self.tracking.gains
         )  # = velocity_to_inputs(desired)
-        yielding = self.give_way.update(m) if self.gains.give_way_range_m > 0.0 else None
         self._last = (m, speed, goal_rel, cyl, avoid, tracking)  # what act_with_gain reuses
-        self._yielding = yielding
+        self._yielding = self.give_way.update(m) if self.gains.give_way_range_m > 0.0 else None
         return self._law(self.gains.k_stream)
 
     def act_with_gain(self, k_stream: np.ndarray) -> np.ndarray:
