@@ -47,7 +47,7 @@ class StreamControllerParams:
         10.0,
     )
     k_stream: float = spec(
-        1.0, "Heading offset per unit of stream value short of c_bound [rad/(m^2/s)]", 0.0, 100.0
+        1.5, "Heading offset per unit of stream value short of c_bound [rad/(m^2/s)]", 0.0, 100.0
     )
     max_offset_rad: float = spec(
         1.5, "Largest heading offset from the tracking direction while avoiding [rad]", 0.0, 3.2
@@ -68,7 +68,7 @@ class StreamControllerParams:
         25.0, "And so do returns within +/- this angle of the current heading [deg]", 0.0, 180.0
     )
     give_way_range_m: float = spec(
-        0.0,
+        1.5,
         "Brake for a moving neighbour on a collision course from the right within this "
         "range (avoidance/give_way.py; 0 = off) [m]",
         0.0,

@@ -29,7 +29,7 @@ class TrackingParams:
     """Gains of the slot-tracking law."""
 
     k_pos: float = spec(
-        0.15,
+        0.12,
         "Position gain: desired velocity per metre of tracking error while the navigator "
         "seems at rest; while it moves, the cross-track part (the heading turns by "
         "atan(k_pos * cross-track error / speed)) [1/s]",
@@ -37,7 +37,7 @@ class TrackingParams:
         100.0,
     )
     k_along: float = spec(
-        0.15,
+        0.3,
         "Along-track gain while the navigator moves: desired speed change per metre of "
         "along-track error [1/s]",
         0.0,

@@ -129,7 +129,7 @@ class DDPGConfig:
         "or softmax (the paper)",
     )
     residual_scale: float = spec(
-        0.5,
+        0.25,
         "Residual policy: action = clip(stream-controller's + scale * tanh(z)), normalised; "
         "0 = the actor alone (the paper)",
         0.0,
