@@ -47,9 +47,11 @@ class GiveWay:
         self.miss_m, self.min_speed_mps, self.weight = miss_m, min_speed_mps, velocity_filter
         self.confirm_steps = confirm_steps
         self._course_steps: np.ndarray | None = None  # (W, F, K) steps the course has held
-        self._prev_m: np.ndarray | None = None  # (W, F, K, 2) last relative positions, world
-        self._prev_own_mps: np.ndarray | None = None  # (W, F, 1, 2) last own velocity, world
-        self._velocity_mps: np.ndarray | None = None  # (W, F, K, 2) neighbour velocity, world
+        # x and y components, world frame: last relative positions (W, F, K) [m], last own
+        # velocity (W, F, 1) and the neighbours' estimated velocities (W, F, K) [m/s]
+        self._prev_m: tuple[np.ndarray, np.ndarray] | None = None
+        self._prev_own_mps: tuple[np.ndarray, np.ndarray] | None = None
+        self._velocity_mps: tuple[np.ndarray, np.ndarray] | None = None
         self._giving: np.ndarray | None = None  # (W, F, K) bool: giving way to neighbour k
         self.yielding: np.ndarray | None = None  # (W, F) bool, the last update's answer
 
@@ -58,26 +60,33 @@ class GiveWay:
         self._giving = self._course_steps = self.yielding = None
 
     def update(self, m: Measurements) -> np.ndarray:
-        """Whether each follower gives way this step (W, F) bool."""
+        """Whether each follower gives way this step (W, F) bool.
+
+        Vectors are kept as x and y arrays: at one world per node the per-call overhead of
+        numpy's stacking and ``linalg.norm`` was most of the time, and the same arithmetic on
+        the components gives the same bits."""
         heard = m.in_range[..., 1:]  # (W, F, K) the followers
         r = np.where(heard, m.range_m[..., 1:], np.nan)
-        rel = np.where(heard[..., None], m.agent_offsets_m()[..., 1:, :], np.nan)  # (W, F, K, 2)
-        own = m.own_velocity_mps()[..., None, :]  # (W, F, 1, 2)
+        world_bearing = m.bearing_rad[..., 1:] + m.heading_rad[..., None]  # as agent_offsets_m
+        rel = (r * np.cos(world_bearing), r * np.sin(world_bearing))  # (W, F, K) x, y [m]
+        speed = m.speed_mps[..., None]  # as own_velocity_mps, (W, F, 1)
+        own = (speed * np.cos(m.heading_rad)[..., None], speed * np.sin(m.heading_rad)[..., None])
         if self._velocity_mps is None:
-            self._velocity_mps = np.zeros_like(rel)
+            self._velocity_mps = (np.zeros(r.shape), np.zeros(r.shape))
             self._giving, self._course_steps = np.zeros(r.shape, bool), np.zeros(r.shape, int)
         else:
-            sample = (rel - self._prev_m) / self.dt_s + self._prev_own_mps
-            ok = np.isfinite(sample)
-            self._velocity_mps = np.where(
-                ok, self._velocity_mps + self.weight * (sample - self._velocity_mps), 0.0
-            )  # a track starts again from rest when the neighbour was not heard
+            self._velocity_mps = tuple(
+                self._filtered(v, (q - q0) / self.dt_s + o0)
+                for v, q, q0, o0 in zip(self._velocity_mps, rel, self._prev_m, self._prev_own_mps)
+            )
         self._prev_m, self._prev_own_mps = rel, own
-        v = self._velocity_mps - own  # (W, F, K, 2): the neighbour's velocity relative to ours
-        moving = np.linalg.norm(self._velocity_mps, axis=-1) > self.min_speed_mps
-        closing = np.sum(rel * v, axis=-1)  # (W, F, K) < 0 while the range falls
-        t_cpa = -closing / np.maximum(np.sum(v * v, axis=-1), 1e-9)
-        miss = np.linalg.norm(rel + v * t_cpa[..., None], axis=-1)  # centre to centre
+        (vn_x, vn_y), (rx, ry) = self._velocity_mps, rel
+        vx, vy = vn_x - own[0], vn_y - own[1]  # the neighbour's velocity relative to ours
+        moving = np.sqrt(vn_x * vn_x + vn_y * vn_y) > self.min_speed_mps
+        closing = rx * vx + ry * vy  # (W, F, K) < 0 while the range falls
+        t_cpa = -closing / np.maximum(vx * vx + vy * vy, 1e-9)
+        mx, my = rx + vx * t_cpa, ry + vy * t_cpa
+        miss = np.sqrt(mx * mx + my * my)  # centre to centre
         bearing = m.bearing_rad[..., 1:]
         on_right = (bearing >= GIVE_WAY_SECTOR_RAD[0]) & (bearing < GIVE_WAY_SECTOR_RAD[1])
         held = (r < self.range_m) & moving & (closing < 0.0)  # nan ranges compare False
@@ -86,3 +95,8 @@ class GiveWay:
         self._giving = (self._course_steps >= self.confirm_steps) | (self._giving & held)
         self.yielding = self._giving.any(axis=-1)
         return self.yielding
+
+    def _filtered(self, estimate: np.ndarray, sample: np.ndarray) -> np.ndarray:
+        """One EMA step of a velocity component; a track starts again from rest where the
+        neighbour was not heard (the sample is nan)."""
+        return np.where(np.isfinite(sample), estimate + self.weight * (sample - estimate), 0.0)
