@@ -590,7 +590,7 @@ def test_smoke_gain_training_exports_a_gain_policy(tmp_path):
     config = json.loads((tmp_path / "policy.json").read_text())
     assert config["action"]["gain_channel"] == "only" and config["onnx"]["output"] == "u"
     assert config["action"]["gain_octaves"] == 1.5 and config["action"]["gain_one_sided"]
-    assert OnnxPolicy(tmp_path, *LIMITS).gain == GainMapping("only", 1.5, 0.5, True)
+    assert OnnxPolicy(tmp_path, *LIMITS).gain == GainMapping("only", 1.5, cfg.residual_scale, True)
     saved = torch.load(tmp_path / "checkpoint.pt")
     assert saved["critic"]["net.0.weight"].shape[1] == RESIDUAL_WIDTH + 1  # scores u
     metrics, _ = run_episodes(
