@@ -109,3 +109,79 @@ def test_a_fast_tracking_law_passes_the_crossing_only_by_giving_way():
     with_rule = run_scene(WorldParams(), scene, factory(1.5))
     assert not without["passed"] and without["clearance_min_m"] < 0.1
     assert with_rule["passed"] and with_rule["clearance_min_m"] > 0.3
+
+
+class PlainGiveWay:
+    """The rule written plainly, one follower and one neighbour at a time, from the stacked
+    world-frame vectors (``Measurements.agent_offsets_m``, ``own_velocity_mps``)."""
+
+    def __init__(self, rule: GiveWay) -> None:
+        self.rule = rule
+        self.prev: dict = {}  # (w, f, k) -> (relative position, own velocity) last step
+        self.velocity: dict = {}  # (w, f, k) -> the neighbour's estimated velocity
+        self.steps: dict = {}  # (w, f, k) -> steps the course has held
+        self.giving: dict = {}  # (w, f, k) -> giving way
+
+    def update(self, m: Measurements) -> np.ndarray:
+        g = self.rule
+        offsets, own_all = m.agent_offsets_m(), m.own_velocity_mps()
+        n_worlds, n_followers, n_agents = m.range_m.shape
+        out = np.zeros((n_worlds, n_followers), dtype=bool)
+        for key in np.ndindex(n_worlds, n_followers, n_agents - 1):
+            w, f, k = key
+            heard = bool(m.in_range[w, f, k + 1])
+            r = float(m.range_m[w, f, k + 1]) if heard else np.nan
+            rel = offsets[w, f, k + 1] if heard else np.full(2, np.nan)
+            own = own_all[w, f]
+            if key in self.prev:
+                sample = (rel - self.prev[key][0]) / g.dt_s + self.prev[key][1]
+                v = self.velocity[key]
+                self.velocity[key] = np.where(
+                    np.isfinite(sample), v + g.weight * (sample - v), 0.0
+                )
+            else:
+                self.velocity[key], self.steps[key], self.giving[key] = np.zeros(2), 0, False
+            self.prev[key] = (rel, own)
+            v = self.velocity[key] - own
+            moving = np.linalg.norm(self.velocity[key]) > g.min_speed_mps
+            closing = rel @ v
+            t_cpa = -closing / max(v @ v, 1e-9)
+            miss = np.linalg.norm(rel + v * t_cpa)
+            bearing = m.bearing_rad[w, f, k + 1]
+            held = r < g.range_m and moving and closing < 0.0
+            course = held and -np.radians(112.5) <= bearing < 0.0 and t_cpa < g.horizon_s
+            self.steps[key] = self.steps[key] + 1 if course and miss < g.miss_m else 0
+            self.giving[key] = self.steps[key] >= g.confirm_steps or (self.giving[key] and held)
+            out[w, f] |= self.giving[key]
+        return out
+
+
+def test_the_vectorised_rule_gives_the_plain_rules_answers():
+    """Over a run of 4 worlds x 4 followers under the paper's noise, every answer of every step
+    is the plain rule's, and the rule gave way often (a wider range and a shorter confirmation
+    than the defaults', for more of its branches)."""
+    from formation_control.controllers.stream import StreamController, StreamControllerParams
+    from formation_control.formation import FormationSetup
+    from sim_world.world import World
+
+    params = WorldParams()
+    world = World(params, list(range(4)))
+    setup = FormationSetup.of_world(world)
+    gains = StreamControllerParams(give_way_range_m=3.0, give_way_confirm_steps=2)
+    controller = StreamController(
+        params,
+        setup.slots_m,
+        setup.beam_angles_rad,
+        gains=gains,
+        formation_slots_m=setup.formation_slots_m,
+    )
+    controller.reset()
+    plain = PlainGiveWay(controller.give_way)
+    yielded = 0
+    for _ in range(400):
+        m = world.measure()
+        inputs = controller.act(m)
+        np.testing.assert_array_equal(controller.give_way.yielding, plain.update(m))
+        yielded += int(controller.give_way.yielding.sum())
+        world.step(inputs)
+    assert yielded > 100, yielded  # follower-steps given way (181 when written)
