@@ -12,9 +12,10 @@ import pytest
 import torch
 
 from formation_control.avoidance.observation import obs_width
+from formation_control.controllers.tracking import TrackingParams
 from formation_control.methods import controller_factory
 from formation_control.policy.gain import GainMapping
-from formation_control.policy.onnx_policy import ModelError, OnnxPolicy
+from formation_control.policy.onnx_policy import ModelError, OnnxPolicy, with_added_params
 from formation_control.profiles import DENSITIES, NOISE_PROFILES
 from formation_control.rollout import run_episodes
 from formation_control.training.buffer import ReplayBuffer
@@ -120,24 +121,30 @@ def test_a_model_records_its_observation_params_and_is_refused_where_they_differ
 
 
 def test_a_record_made_before_a_parameter_was_added_counts_it_at_its_old_value(tmp_path):
-    """``tracking.k_along`` (session 23) split the along-track gain from k_pos, and give way
-    (session 24) added ``stream_controller.give_way_*``; the models exported before lack them
-    and were trained with the along-track gain at 0.15 and no give way: they load, and a
-    record of another value is refused."""
+    """``tracking.k_along`` (session 23) and give way (session 24,
+    ``stream_controller.give_way_*``) were added with the values that gave the code before
+    them, 0.15 and off; a record without them counts them at those values. The defaults moved
+    in session 25, so such a record is refused, each missing parameter by name, and a complete
+    record loads."""
     limits = WorldParams().a_max_mps2, WorldParams().beta_max_radps2
     export_policy(
         Actor(WIDTH, (8,), "tanh"), WorldParams(), tmp_path, {}, "test", np.random.default_rng(0)
     )
+    OnnxPolicy(tmp_path, *limits)
     config = json.loads((tmp_path / "policy.json").read_text())
-    del config["observation"]["params"]["tracking"]["k_along"]
-    base = config["observation"]["params"]["stream_controller"]
+    recorded = config["observation"]["params"]
+    del recorded["tracking"]["k_along"]
+    (tmp_path / "policy.json").write_text(json.dumps(config))
+    assert with_added_params(recorded)["tracking"]["k_along"] == 0.15
+    with pytest.raises(ModelError, match="tracking.k_along = 0.15, this code has 0.3"):
+        OnnxPolicy(tmp_path, *limits)
+    recorded["tracking"]["k_along"] = TrackingParams().k_along
+    base = recorded["stream_controller"]
     for name in [n for n in base if n.startswith("give_way") or n.startswith("neighbour")]:
         del base[name]
     (tmp_path / "policy.json").write_text(json.dumps(config))
-    OnnxPolicy(tmp_path, *limits)
-    config["observation"]["params"]["tracking"]["k_along"] = 0.3
-    (tmp_path / "policy.json").write_text(json.dumps(config))
-    with pytest.raises(ModelError, match="tracking.k_along = 0.3, this code has 0.15"):
+    assert with_added_params(recorded)["stream_controller"]["give_way_range_m"] == 0.0
+    with pytest.raises(ModelError, match="give_way_range_m = 0.0, this code has 1.5"):
         OnnxPolicy(tmp_path, *limits)
 
 
