@@ -79,8 +79,18 @@ def schema_problem(value, schema: dict, where: str = "") -> str | None:
     return None
 
 
-def check_compatible(config: dict, a_max_mps2: float, beta_max_radps2: float) -> None:
-    """Raise ModelError unless the model's observation layout and action limits match ours."""
+def check_compatible(
+    config: dict, a_max_mps2: float, beta_max_radps2: float, model_dir: str | Path
+) -> None:
+    """Raise ModelError, naming ``model_dir`` (a user may load several), unless the model's
+    observation layout and action limits match ours."""
+    try:
+        _check_compatible(config, a_max_mps2, beta_max_radps2)
+    except ModelError as exc:
+        raise ModelError(f"{model_dir}: {exc}") from None
+
+
+def _check_compatible(config: dict, a_max_mps2: float, beta_max_radps2: float) -> None:
     obs = config["observation"]
     if obs["layout_version"] != OBS_LAYOUT_VERSION:
         raise ModelError(
@@ -186,7 +196,7 @@ class OnnxPolicy:
         import onnxruntime as ort
 
         self.config = read_policy_config(model_dir)
-        check_compatible(self.config, a_max_mps2, beta_max_radps2)
+        check_compatible(self.config, a_max_mps2, beta_max_radps2, model_dir)
         path = Path(model_dir) / MODEL_FILE
         if not path.is_file():
             raise ModelError(f"no ONNX model at {path}")

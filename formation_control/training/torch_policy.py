@@ -32,12 +32,13 @@ class TorchPolicy:
 
     def __init__(self, model_dir: str | Path, a_max_mps2: float, beta_max_radps2: float) -> None:
         self.config = read_policy_config(model_dir)
-        check_compatible(self.config, a_max_mps2, beta_max_radps2)
+        check_compatible(self.config, a_max_mps2, beta_max_radps2, model_dir)
         path = Path(model_dir) / TORCH_FILE
         if not path.is_file():
             raise ModelError(
                 f"no torch actor at {path} (the export writes it; models exported before it, "
-                "the shipped ones included, have only actor.onnx: use actor_runtime 'onnx')"
+                "models/previous/stream among them, have only actor.onnx: use actor_runtime "
+                "'onnx')"
             )
         try:
             import torch

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import csv
 import json
+import re
 from dataclasses import replace
 from pathlib import Path
 
@@ -109,7 +110,9 @@ def test_a_model_records_its_observation_params_and_is_refused_where_they_differ
     OnnxPolicy(tmp_path, *limits)  # as exported: loads
     config["observation"]["params"]["tracking"]["k_speed"] = 3.0
     (tmp_path / "policy.json").write_text(json.dumps(config))
-    said = "model trained with tracking.k_speed = 3.0, this code has 5.0: the model must be"
+    said = re.escape(
+        f"{tmp_path}: model trained with tracking.k_speed = 3.0, this code has 5.0: the model"
+    )
     for runtime in (OnnxPolicy, TorchPolicy):
         with pytest.raises(ModelError, match=said):
             runtime(tmp_path, *limits)
