@@ -94,7 +94,8 @@ def robustness_targets(report: dict) -> list[tuple[str, bool]]:
             checks.append(
                 (
                     f"{cell}: tracking error <= {TRACKING_MARGIN} x `{FLOOR}`'s "
-                    f"({ours[te]:.4f} vs {TRACKING_MARGIN * floor[te]:.4f} m"
+                    f"({ours[te]:.4f} m against {TRACKING_MARGIN} x {floor[te]:.4f} = "
+                    f"{TRACKING_MARGIN * floor[te]:.4f} m"
                     f"{spread(te, 'm', TRACKING_MARGIN)})",
                     ours[te] <= TRACKING_MARGIN * floor[te],
                 )

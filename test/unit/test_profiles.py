@@ -64,7 +64,8 @@ def test_targets_read_from_the_cells():
     checks = dict(robustness_targets(report))
     assert checks["noiseless/paper: collision rate <= `stream-controller`'s (0.0000 vs 0.0000 %)"]
     assert checks[
-        "noiseless/paper: tracking error <= 1.05 x `stream-controller`'s (0.3000 vs 0.3045 m)"
+        "noiseless/paper: tracking error <= 1.05 x `stream-controller`'s (0.3000 m against "
+        "1.05 x 0.2900 = 0.3045 m)"
     ]
     assert checks["noiseless/paper: collision-free episodes >= 98 % (98.0 %)"]
     assert checks["noiseless/paper: tracking error <= 0.35 m (0.3000 m)"]
@@ -85,7 +86,8 @@ def test_targets_read_from_the_cells():
     ]
     (tracking, met), *_ = [(t, ok) for t, ok in checks.items() if "tracking error" in t]
     assert not met and tracking.startswith(
-        "paper/dense: tracking error <= 1.05 x `stream-controller`'s (1.2000 vs 1.1550 m; "
+        "paper/dense: tracking error <= 1.05 x `stream-controller`'s (1.2000 m against "
+        "1.05 x 1.1000 = 1.1550 m; "
         "difference +0.0450 m, 95% CI [+0.04"
     )
     assert tracking.endswith("over 10 paired worlds: beyond the worlds' spread)")
