@@ -32,16 +32,23 @@ class Measurements:
 
     def own_velocity_mps(self) -> np.ndarray:
         """v_i [cos alpha_i, sin alpha_i] from odometry, world frame: (W, F, 2)."""
-        return self.speed_mps[..., None] * np.stack(
-            [np.cos(self.heading_rad), np.sin(self.heading_rad)], axis=-1
-        )
+        return np.stack(self.own_velocity_xy_mps(), axis=-1)
+
+    def own_velocity_xy_mps(self) -> tuple[np.ndarray, np.ndarray]:
+        """``own_velocity_mps`` as its x and y components, (W, F) each (for callers that work
+        on components: stacking costs more than the arithmetic at one world)."""
+        return self.speed_mps * np.cos(self.heading_rad), self.speed_mps * np.sin(self.heading_rad)
 
     def agent_offsets_m(self) -> np.ndarray:
         """r_ij = p_j - p_i from range and bearing, turned by the own heading into the world
         frame: (W, F, N, 2); nan at the own entry."""
+        return np.stack(self.agent_offsets_xy_m(), axis=-1)
+
+    def agent_offsets_xy_m(self) -> tuple[np.ndarray, np.ndarray]:
+        """``agent_offsets_m`` as its x and y components, (W, F, N) each."""
         world_bearing = self.bearing_rad + self.heading_rad[..., None]
         r = self.range_m
-        return np.stack([r * np.cos(world_bearing), r * np.sin(world_bearing)], axis=-1)
+        return r * np.cos(world_bearing), r * np.sin(world_bearing)
 
     def relative_to_navigator(self) -> np.ndarray:
         """z_i = d_i0 [cos theta_0i, sin theta_0i], eq. (8): (W, F, 2); nan where not heard."""

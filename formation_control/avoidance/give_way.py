@@ -67,10 +67,8 @@ class GiveWay:
         the components gives the same bits."""
         heard = m.in_range[..., 1:]  # (W, F, K) the followers
         r = np.where(heard, m.range_m[..., 1:], np.nan)
-        world_bearing = m.bearing_rad[..., 1:] + m.heading_rad[..., None]  # as agent_offsets_m
-        rel = (r * np.cos(world_bearing), r * np.sin(world_bearing))  # (W, F, K) x, y [m]
-        speed = m.speed_mps[..., None]  # as own_velocity_mps, (W, F, 1)
-        own = (speed * np.cos(m.heading_rad)[..., None], speed * np.sin(m.heading_rad)[..., None])
+        rel = tuple(np.where(heard, c[..., 1:], np.nan) for c in m.agent_offsets_xy_m())  # x, y
+        own = tuple(c[..., None] for c in m.own_velocity_xy_mps())  # (W, F, 1) x, y
         if self._velocity_mps is None:
             self._velocity_mps = (np.zeros(r.shape), np.zeros(r.shape))
             self._giving, self._course_steps = np.zeros(r.shape, bool), np.zeros(r.shape, int)
