@@ -13,21 +13,42 @@ from sim_world.sensing import Measurements
 
 
 def neighbour_error(
-    m: Measurements, slots_m: np.ndarray, formation_slots_m: np.ndarray
+    m: Measurements,
+    slots_m: np.ndarray,
+    formation_slots_m: np.ndarray,
+    navigator_beyond_m: float | None = None,
 ) -> np.ndarray:
     """e_i from the heard followers j, taking each on its slot:
     p_i - p_0 - eta_i ~ eta_j - eta_i - r_ij,
     with r_ij = p_j - p_i from range and bearing (follower frame, turned by the own heading),
     averaged over the heard j. ``slots_m`` (F, 2) the own slots, ``formation_slots_m`` (K, 2)
     every follower's slot by agent id (agent j + 1 has row j): each follower knows the formation.
-    (W, F, 2); nan where none is heard."""
+    ``navigator_beyond_m``: the navigator is known to be at least this far (the connection zone,
+    while it is not heard); a j whose estimate puts it nearer is not on its slot and is left out
+    (two lost followers that hear only each other would otherwise each take the other to be on
+    its slot and its own error to be 0). (W, F, 2); nan where none is heard (or kept)."""
     k = min(m.range_m.shape[-1] - 1, len(formation_slots_m))
     r_ij = m.agent_offsets_m()[..., 1 : k + 1, :]  # (W, F, k, 2)
     each = formation_slots_m[None, None, :k] - slots_m[None, :, None, :] - r_ij  # (W, F, k, 2)
     heard = m.in_range[..., 1 : k + 1]  # (W, F, k)
+    if navigator_beyond_m is not None:  # |p_i - p_0| = |e_i + eta_i| >= the zone
+        heard = heard & (
+            np.linalg.norm(each + slots_m[None, :, None, :], axis=-1) >= navigator_beyond_m
+        )
     n = heard.sum(axis=-1)[..., None]  # (W, F, 1)
     total = np.where(heard[..., None], each, 0.0).sum(axis=-2)
     return np.where(n > 0, total / np.maximum(n, 1), np.nan)
+
+
+def outside_zone(e_m: np.ndarray, slots_m: np.ndarray, zone_m: float) -> np.ndarray:
+    """``e_m`` (W, F, 2) moved the least so that the navigator it implies, p_0 = p_i - eta_i - e_i,
+    lies at least ``zone_m`` from the follower: radially out from the follower (along the slot's
+    direction where e_i = -eta_i puts it on the follower). (W, F, 2)"""
+    rel = e_m + slots_m  # (W, F, 2) p_i - p_0
+    dist = np.linalg.norm(rel, axis=-1, keepdims=True)  # (W, F, 1)
+    slot_dir = slots_m / np.maximum(np.linalg.norm(slots_m, axis=-1, keepdims=True), 1e-12)
+    direction = np.where(dist > 1e-9, rel / np.maximum(dist, 1e-12), slot_dir)
+    return np.where(dist >= zone_m, e_m, zone_m * direction - slots_m)
 
 
 class NavigatorVelocityEstimator:
@@ -68,10 +89,14 @@ class ErrorEstimator:
         slots_m: np.ndarray,
         formation_slots_m: np.ndarray,
         nav_velocity_filter: float,
+        navigator_beyond_m: float | None = None,
     ) -> None:
         """``slots_m`` (F, 2) the slots of the followers controlled here; ``formation_slots_m``
-        (K, 2) every follower's slot by robot index (``FormationSetup``)."""
+        (K, 2) every follower's slot by robot index (``FormationSetup``);
+        ``navigator_beyond_m``: the connection zone, if a navigator not heard is known to be
+        beyond it (else None: not heard says nothing about where it is, as with a lossy radio)."""
         self.dt_s, self.slots_m = dt_s, slots_m
+        self.navigator_beyond_m = navigator_beyond_m
         self.formation_slots_m = np.asarray(formation_slots_m, dtype=float)
         self.nav_velocity = NavigatorVelocityEstimator(dt_s, nav_velocity_filter)
         self._e_est: np.ndarray | None = None  # the last estimate (dead reckoning starts there)
@@ -83,7 +108,10 @@ class ErrorEstimator:
     def estimate(self, m: Measurements) -> np.ndarray:
         """Measured e where the navigator is heard; else the neighbours' estimate
         (``neighbour_error``); else dead reckoning from the last estimate:
-        e += dt (own velocity - estimated navigator velocity). (W, F, 2)
+        e += dt (own velocity - estimated navigator velocity). With ``navigator_beyond_m``, an
+        estimate that puts the unheard navigator inside the zone is moved out to its edge
+        (``outside_zone``): a follower lost behind obstacles keeps closing on it at speed
+        instead of settling where its stale estimate says the slot is. (W, F, 2)
 
         Only the navigator's own measurement feeds the navigator velocity estimate: the
         neighbours' estimate is off by their own tracking errors, ~1 m."""
@@ -96,8 +124,14 @@ class ErrorEstimator:
             self._e_est = np.zeros_like(e)  # followers start on their slots
         else:
             self._e_est = self._e_est + self.dt_s * (m.own_velocity_mps() - v0)
+        heard = np.isfinite(e)
         fallback = np.where(
-            np.isfinite(e), e, neighbour_error(m, self.slots_m, self.formation_slots_m)
+            heard,
+            e,
+            neighbour_error(m, self.slots_m, self.formation_slots_m, self.navigator_beyond_m),
         )
-        self._e_est = np.where(np.isfinite(fallback), fallback, self._e_est)
-        return self._e_est
+        est = np.where(np.isfinite(fallback), fallback, self._e_est)
+        if self.navigator_beyond_m is not None:
+            est = np.where(heard, est, outside_zone(est, self.slots_m, self.navigator_beyond_m))
+        self._e_est = est
+        return est

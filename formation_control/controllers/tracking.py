@@ -9,7 +9,8 @@ acceleration and angular acceleration. The navigator velocity is estimated local
 change of e and the follower's own odometry (a follower never learns p_0 itself), and
 low-pass filtered because the process noise moves the follower ~0.1 m per step.
 While the navigator is out of the connection zone, e comes from the neighbours in range, and
-only with none of them heard is it dead-reckoned (``formation_control/estimators.py``).
+only with none of them heard is it dead-reckoned; an estimate that would put the navigator
+inside the zone is moved out to its edge (``formation_control/estimators.py``).
 """
 
 from __future__ import annotations
@@ -58,6 +59,28 @@ class TrackingParams:
     )
     max_cross_angle_rad: float = spec(
         1.0, "Largest heading offset used to close a cross-track error [rad]", 0.0, 3.2
+    )
+    navigator_beyond_zone: bool = spec(
+        True,
+        "A navigator not heard is beyond the connection zone: neighbour estimates and dead "
+        "reckoning that put it nearer are rejected or moved out to the zone's edge (False: a "
+        "lost broadcast says nothing of where the navigator is)",
+    )
+
+
+def error_estimator(
+    world: WorldParams,
+    slots_m: np.ndarray,
+    formation_slots_m: np.ndarray,
+    gains: TrackingParams,
+) -> ErrorEstimator:
+    """The e estimator of the followers with ``slots_m`` (F, 2), for these gains."""
+    return ErrorEstimator(
+        world.dt_s,
+        slots_m,
+        formation_slots_m,
+        gains.nav_velocity_filter,
+        world.connection_zone_m if gains.navigator_beyond_zone else None,
     )
 
 
@@ -125,8 +148,8 @@ class TrackingController:
             slots_m if formation_slots_m is None else np.asarray(formation_slots_m, dtype=float)
         )
         self.gains = gains or TrackingParams()
-        self.estimator = estimator or ErrorEstimator(
-            world.dt_s, slots_m, self.formation_slots_m, self.gains.nav_velocity_filter
+        self.estimator = estimator or error_estimator(
+            world, slots_m, self.formation_slots_m, self.gains
         )
         self.nav_velocity = self.estimator.nav_velocity
 

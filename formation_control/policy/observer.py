@@ -20,8 +20,7 @@ from formation_control.avoidance.observation import build_observation, nearest_n
 from formation_control.avoidance.params import AvoidanceParams
 from formation_control.avoidance.stream import StreamAvoidance
 from formation_control.controllers.stream import StreamController, StreamControllerParams
-from formation_control.controllers.tracking import TrackingParams
-from formation_control.estimators import ErrorEstimator
+from formation_control.controllers.tracking import TrackingParams, error_estimator
 from formation_control.formation import FormationSetup
 from sim_world.params import WorldParams
 from sim_world.sensing import Measurements
@@ -73,11 +72,8 @@ class Observer:
         policies)."""
         self.world = world
         self.avoidance_params = avoidance or AvoidanceParams()
-        self.estimator = ErrorEstimator(
-            world.dt_s,
-            setup.slots_m,
-            setup.formation_slots_m,
-            (tracking or TrackingParams()).nav_velocity_filter,
+        self.estimator = error_estimator(
+            world, setup.slots_m, setup.formation_slots_m, tracking or TrackingParams()
         )
         self.avoidance = StreamAvoidance(self.avoidance_params, setup.beam_angles_rad, backend)
         self.n_neighbours = n_neighbours

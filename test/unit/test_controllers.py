@@ -8,7 +8,7 @@ import pytest
 
 from formation_control.controllers.stream import goal_frame_offset
 from formation_control.controllers.tracking import TrackingController, TrackingParams
-from formation_control.estimators import neighbour_error
+from formation_control.estimators import neighbour_error, outside_zone
 from formation_control.formation import FormationSetup
 from formation_control.methods import controller_factory
 from sim_world.params import WorldParams
@@ -47,8 +47,11 @@ def test_one_robot_view_gives_the_same_neighbour_estimate():
 
 
 def test_unheard_navigator_error_comes_from_neighbours_then_dead_reckoning():
+    """A lost broadcast (``navigator_beyond_zone`` off: not heard says nothing of where it is)."""
     world = world_with_offset([1.0, 0.0])
-    tracking = TrackingController(NOISELESS, world.slots_m)
+    tracking = TrackingController(
+        NOISELESS, world.slots_m, TrackingParams(navigator_beyond_zone=False)
+    )
     tracking.reset()
     tracking.estimate_error(world.measure())
     m = world.measure()
@@ -61,6 +64,51 @@ def test_unheard_navigator_error_comes_from_neighbours_then_dead_reckoning():
     assert tracking.estimate_error(m)[0, 0] == pytest.approx(
         before + NOISELESS.dt_s * (own - v0), abs=1e-12
     )
+
+
+def lost_pair_world() -> World:
+    """Followers 0 and 1 (slots at 0 and 90 deg) moved (6, 6) m off theirs, out of the
+    navigator's 7 m zone: each hears only the other, which keeps its place beside it."""
+    world = World(NOISELESS, [0])
+    world.obs_radius_m[:] = 0.0
+    world.state[0, :2, :2] += 6.0
+    return world
+
+
+@pytest.mark.parametrize("beyond", [False, True])
+def test_a_lost_pair_does_not_take_each_other_to_be_on_their_slots(beyond):
+    """Each of the lost pair, hearing only the other, would take it to be on its slot and its
+    own error to be 0 (session 25's world 15: the pair drove on, 44 m off, for 2000 steps).
+    Knowing the navigator is beyond the zone, it keeps an estimate that puts it there: here
+    its last measured error, (6, 6) m, which the dead reckoning carries on."""
+    world = lost_pair_world()
+    m = world.measure()
+    assert not m.in_range[0, :2, 0].any() and m.in_range[0, 0, 2] and m.in_range[0, 1, 1]
+    assert not m.in_range[0, :2, 3:].any()
+    m_heard = world.measure()
+    m_heard.in_range[0, :2, 0] = m_heard.broadcast_valid[0, :2] = True  # one step before
+    tracking = TrackingController(
+        NOISELESS, world.slots_m, TrackingParams(navigator_beyond_zone=beyond)
+    )
+    tracking.estimate_error(m_heard)
+    e = tracking.estimate_error(m)[0, :2]
+    if beyond:
+        assert e == pytest.approx(world.tracking_error()[0, :2], abs=1e-9)
+        assert (
+            np.linalg.norm(e + world.slots_m[:2], axis=-1) >= NOISELESS.connection_zone_m
+        ).all()
+    else:
+        assert e == pytest.approx(np.zeros((2, 2)), abs=1e-9)
+
+
+def test_an_estimate_inside_the_zone_is_moved_out_to_its_edge():
+    """Dead reckoning that puts the unheard navigator 3 m away is moved radially out to 7 m; one
+    that puts it beyond the zone is kept."""
+    slots = np.array([[2.1, 0.0]])
+    e = np.array([[[0.9, 0.0]], [[-10.0, 1.0]]])  # (2, 1, 2): p_i - p_0 = (3, 0), (-7.9, 1)
+    moved = outside_zone(e, slots, 7.0)
+    assert moved[0, 0] == pytest.approx([7.0 - 2.1, 0.0])
+    assert moved[1, 0] == pytest.approx(e[1, 0])
 
 
 def test_goal_frame_offset_bends_round_a_cylinder_on_the_side_the_robot_is_on():
