@@ -21,7 +21,7 @@ import json
 from pathlib import Path
 from typing import Callable
 
-from formation_control.cli import evaluate_method, positive
+from formation_control.cli import PAPER_PROTOCOL, evaluate_method, positive
 from formation_control.encounters import run_encounters
 from formation_control.methods import controller_factory, is_model_dir
 from formation_control.policy.onnx_policy import CONFIG_FILE
@@ -29,6 +29,7 @@ from formation_control.profiles import parse_cell
 from formation_control.robustness import (
     FLOOR,
     ROBUSTNESS_CELLS,
+    ROBUSTNESS_PROTOCOL,
     SUBJECT,
     robustness_targets,
     run_robustness,
@@ -37,6 +38,9 @@ from sim_world.params import WorldParams
 from sim_world.threads import set_kernel_threads
 
 HELD_OUT_SEED0 = 5000
+EVALUATION_SEED_LAST = max(  # the protocols' worlds are seeds 0.. this
+    p["seed0"] + p["episodes"] - 1 for p in (PAPER_PROTOCOL, ROBUSTNESS_PROTOCOL)
+)
 
 
 def candidate_report(base_report: dict, candidate: str) -> dict:
@@ -113,6 +117,9 @@ def main() -> None:
 
         return run
 
+    last = args.seed0 + args.worlds - 1
+    evaluated = args.seed0 <= EVALUATION_SEED_LAST  # the protocols' worlds: not held out
+    worlds = f"{'' if evaluated else 'held out, '}seeds {args.seed0}..{last}"
     report: dict = {"cells": {}}
     for cell in cells:
         one = run_robustness(base, methods, run_cell(cell), proto, (cell,))
@@ -136,7 +143,7 @@ def main() -> None:
     for model in args.models:
         checks = robustness_targets(candidate_report(report, model))
         met = sum(ok for _, ok in checks)
-        print(f"\n{model}: {met} of {len(checks)} targets met (held out, seeds {args.seed0}..)")
+        print(f"\n{model}: {met} of {len(checks)} targets met ({worlds})")
         for text, ok in checks:
             print(f"  [{'x' if ok else ' '}] {text}")
         for scene, results in report.get("encounters", {}).items():

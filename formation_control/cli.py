@@ -110,7 +110,13 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
     for key in ("episodes", "steps", "seed0"):
         if getattr(args, key) is not None:
             if fixed is not None and getattr(args, key) != fixed[key]:
-                raise ValueError(f"--protocol {args.protocol} fixes --{key} to {fixed[key]}")
+                hint = (
+                    ": for less work run some cells (--cells), or other worlds with "
+                    "bench/heldout_targets.py --worlds N --steps N --seed0 N"
+                    if args.protocol == "robustness"
+                    else ": leave --protocol out to choose them"
+                )
+                raise ValueError(f"--protocol {args.protocol} fixes --{key} to {fixed[key]}{hint}")
             proto[key] = getattr(args, key)
     proto.setdefault("episodes", 10)
     proto.setdefault("steps", 500)

@@ -75,6 +75,7 @@ def test_robustness_protocol_is_fixed_too():
     ]
     proc = subprocess.run(cmd, capture_output=True, text=True)
     assert proc.returncode == 2 and "--protocol robustness fixes --steps to 2500" in proc.stderr
+    assert "--cells" in proc.stderr and "bench/heldout_targets.py --worlds" in proc.stderr
 
 
 def test_robustness_report_and_section(tmp_path):
