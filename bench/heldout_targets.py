@@ -21,7 +21,7 @@ import json
 from pathlib import Path
 from typing import Callable
 
-from formation_control.cli import PAPER_PROTOCOL, evaluate_method, positive
+from formation_control.cli import PAPER_PROTOCOL, evaluate_method, positive, seed
 from formation_control.encounters import run_encounters
 from formation_control.methods import controller_factory, is_model_dir
 from formation_control.policy.onnx_policy import CONFIG_FILE
@@ -34,6 +34,7 @@ from formation_control.robustness import (
     robustness_targets,
     run_robustness,
 )
+from formation_control.training.env import VALIDATION_SEED0
 from sim_world.params import WorldParams
 from sim_world.threads import set_kernel_threads
 
@@ -67,7 +68,13 @@ def main() -> None:
         nargs="*",
         help="candidate model directories (none: run the base alone, for --base)",
     )
-    parser.add_argument("--seed0", type=int, default=HELD_OUT_SEED0, help="first world seed")
+    parser.add_argument(
+        "--seed0",
+        type=seed,
+        default=HELD_OUT_SEED0,
+        help=f"first world seed (default {HELD_OUT_SEED0}; held out from "
+        f"{EVALUATION_SEED_LAST + 1} to {VALIDATION_SEED0 - 1})",
+    )
     parser.add_argument("--worlds", type=positive, default=48, help="worlds per cell (default 48)")
     parser.add_argument(
         "--steps", type=positive, default=2500, help="steps per world (default 2500)"
@@ -118,8 +125,9 @@ def main() -> None:
         return run
 
     last = args.seed0 + args.worlds - 1
-    evaluated = args.seed0 <= EVALUATION_SEED_LAST  # the protocols' worlds: not held out
-    worlds = f"{'' if evaluated else 'held out, '}seeds {args.seed0}..{last}"
+    # held out: none of the protocols' (0..99), validation's (900000..), training's (10^6..) worlds
+    held_out = args.seed0 > EVALUATION_SEED_LAST and last < VALIDATION_SEED0
+    worlds = f"{'held out' if held_out else 'NOT held out'}, seeds {args.seed0}..{last}"
     report: dict = {"cells": {}}
     for cell in cells:
         one = run_robustness(base, methods, run_cell(cell), proto, (cell,))

@@ -204,7 +204,9 @@ class ControllerNodeParams:
         "beta_max_radps2", "Robot maximum |angular acceleration| [rad/s^2]"
     )
     connection_zone_m: float = world_spec(
-        "connection_zone_m", "Range of the relative measurements [m]"
+        "connection_zone_m",
+        "Range of the relative measurements and the navigator's broadcast; a navigator left "
+        "out of a fresh broadcast is taken to be at least this far [m]",
     )
     lidar_n_beams: int = world_spec(
         "lidar_n_beams", "Beams the controller resamples every scan to"

@@ -250,9 +250,10 @@ class DDPGConfig:
             parse_cell(cell)
         for name in ("learning_starts", "actor_starts"):
             if getattr(self, name) >= self.total_env_steps:
+                flag = "--" + name.replace("_", "-")
                 raise ValueError(
-                    f"{name} ({getattr(self, name)}) must be below total_env_steps "
-                    f"({self.total_env_steps}): the run would never train"
+                    f"{name} ({flag}, {getattr(self, name)}) must be below total_env_steps "
+                    f"(--total-env-steps, {self.total_env_steps}): the run would never train"
                 )
 
     def to_dict(self) -> dict:

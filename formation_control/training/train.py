@@ -23,6 +23,7 @@ from __future__ import annotations
 import copy
 import csv
 import json
+import sys
 import time
 from dataclasses import asdict, replace
 from pathlib import Path
@@ -511,6 +512,14 @@ def train(
     }
     if best["episode"] > 0:
         actor.load_state_dict(best["actor"])
+    else:
+        print(
+            f"warning: no validation ran in {episode} episodes (every {cfg.val_every_episodes} "
+            f"from step {max(cfg.learning_starts, cfg.actor_starts)}): the last actor is "
+            "exported unselected",
+            file=sys.stderr,
+            flush=True,
+        )
     diff = export_policy(
         actor,
         world,

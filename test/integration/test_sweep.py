@@ -68,7 +68,11 @@ def test_a_two_run_sweep_trains_both_evaluates_them_and_resumes(tmp_path):
     ("options", "said"),
     [
         (["steps=-5"], "its train options are refused"),
-        (["steps=10"], "learning_starts (1000) must be below total_env_steps (10)"),  # two clash
+        (
+            ["steps=10"],
+            "learning_starts (--learning-starts, 1000) must be below total_env_steps "
+            "(--total-env-steps, 10)",
+        ),  # two clash
         (["seed=3"], "--option seed: the sweep sets it"),
         (["steps=100", "steps=200"], "--option steps given twice"),
     ],
