@@ -126,9 +126,7 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
         controller_factory(m, params)  # fail fast on a bad name or model
     command = " ".join(["formation-control", *sys.argv[1:]])
     if args.cells and args.protocol != "robustness":
-        raise ValueError(
-            "--cells needs --protocol robustness (the cells are its world matrix)"
-        )
+        raise ValueError("--cells needs --protocol robustness (the cells are its world matrix)")
     if args.protocol == "robustness":
         from formation_control.robustness import run_robustness, write_robustness_section
 
