@@ -118,6 +118,8 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
                 )
                 raise ValueError(f"--protocol {args.protocol} fixes --{key} to {fixed[key]}{hint}")
             proto[key] = getattr(args, key)
+    if args.cells and args.protocol != "robustness":
+        raise ValueError("--cells needs --protocol robustness (the cells are its world matrix)")
     proto.setdefault("episodes", 10)
     proto.setdefault("steps", 500)
     proto.setdefault("seed0", 0)
@@ -125,8 +127,6 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
     for m in methods:
         controller_factory(m, params)  # fail fast on a bad name or model
     command = " ".join(["formation-control", *sys.argv[1:]])
-    if args.cells and args.protocol != "robustness":
-        raise ValueError("--cells needs --protocol robustness (the cells are its world matrix)")
     if args.protocol == "robustness":
         from formation_control.robustness import run_robustness, write_robustness_section
 

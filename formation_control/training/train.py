@@ -393,6 +393,7 @@ def train(
         if saved is None:
             log.writeheader()
         ep = episode_stats(env)
+        validates_from = max(cfg.learning_starts, cfg.actor_starts)  # the actor is learning
         bar = tqdm(
             range(start, cfg.total_env_steps),
             desc=f"train {cfg.env.cost}",
@@ -471,9 +472,7 @@ def train(
                     "actor_loss": round(losses[1], 6),
                     "q_mean": round(losses[2], 5),
                 }
-                if episode % cfg.val_every_episodes == 0 and step >= max(
-                    cfg.learning_starts, cfg.actor_starts
-                ):
+                if episode % cfg.val_every_episodes == 0 and step >= validates_from:
                     per_profile = validate(cfg, shown, world)
                     row.update(validation_row(per_profile, reference))
                     row["val_targets"] = targets_met(per_profile, reference)
@@ -515,7 +514,7 @@ def train(
     else:
         print(
             f"warning: no validation ran in {episode} episodes (every {cfg.val_every_episodes} "
-            f"from step {max(cfg.learning_starts, cfg.actor_starts)}): the last actor is "
+            f"from step {validates_from}): the last actor is "
             "exported unselected",
             file=sys.stderr,
             flush=True,
