@@ -66,6 +66,12 @@ class TrackingParams:
         "reckoning that put it nearer are rejected or moved out to the zone's edge (False: a "
         "lost broadcast says nothing of where the navigator is)",
     )
+    navigator_within_reach: bool = spec(
+        True,
+        "A dead-reckoned estimate stays within the navigator's reach: no farther from where it "
+        "was last known than its top speed (nav_v_max_mps) allows since (False: unbounded; "
+        "with navigator_beyond_zone a lost follower may chase a phantom for good)",
+    )
 
 
 def error_estimator(
@@ -81,6 +87,7 @@ def error_estimator(
         formation_slots_m,
         gains.nav_velocity_filter,
         world.connection_zone_m if gains.navigator_beyond_zone else None,
+        world.nav_v_max_mps if gains.navigator_within_reach else None,
     )
 
 

@@ -125,7 +125,7 @@ def _check_compatible(config: dict, a_max_mps2: float, beta_max_radps2: float) -
 # that gives the code before it: a record made then lacks the key and was trained with that
 # (give way is off at range 0, whatever its other settings).
 ADDED_OBSERVATION_PARAMS = {
-    "tracking": {"k_along": 0.15, "navigator_beyond_zone": False},
+    "tracking": {"k_along": 0.15, "navigator_beyond_zone": False, "navigator_within_reach": False},
     "stream_controller": {
         "give_way_range_m": 0.0,
         "give_way_horizon_s": 8.0,
