@@ -85,6 +85,7 @@ class FollowerControllerNode(Node):
             a_max_mps2=p.a_max_mps2,
             beta_max_radps2=p.beta_max_radps2,
             connection_zone_m=p.connection_zone_m,
+            nav_v_max_mps=p.nav_v_max_mps,
             lidar_n_beams=p.lidar_n_beams,
             lidar_angle_min_deg=p.lidar_angle_min_deg,
             lidar_angle_increment_deg=p.lidar_angle_increment_deg,

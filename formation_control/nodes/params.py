@@ -208,6 +208,11 @@ class ControllerNodeParams:
         "Range of the relative measurements and the navigator's broadcast; a navigator left "
         "out of a fresh broadcast is taken to be at least this far [m]",
     )
+    nav_v_max_mps: float = world_spec(
+        "nav_v_max_mps",
+        "The navigator's top speed: while no one is heard, the estimate of where it is stays "
+        "within this speed times the time since it was last known [m/s]",
+    )
     lidar_n_beams: int = world_spec(
         "lidar_n_beams", "Beams the controller resamples every scan to"
     )

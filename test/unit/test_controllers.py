@@ -8,9 +8,10 @@ import pytest
 
 from formation_control.controllers.stream import goal_frame_offset
 from formation_control.controllers.tracking import TrackingController, TrackingParams
-from formation_control.estimators import neighbour_error, outside_zone
+from formation_control.estimators import neighbour_error, outside_zone, within_reach
 from formation_control.formation import FormationSetup
 from formation_control.methods import controller_factory
+from sim_world.dynamics import ALPHA, V
 from sim_world.params import WorldParams
 from sim_world.world import World
 
@@ -109,6 +110,53 @@ def test_an_estimate_inside_the_zone_is_moved_out_to_its_edge():
     moved = outside_zone(e, slots, 7.0)
     assert moved[0, 0] == pytest.approx([7.0 - 2.1, 0.0])
     assert moved[1, 0] == pytest.approx(e[1, 0])
+
+
+def test_an_estimate_beyond_the_navigators_reach_is_moved_back_to_it():
+    """The navigator last known 8 m ahead (p_i - p_0 = (8, 0)) can have moved 3.5 m since: an
+    estimate 5 m from there is moved back along the line to 3.5 m; one 2 m from there is kept."""
+    slots = np.array([[2.1, 0.0]])
+    anchor = np.array([[[8.0, 0.0]], [[8.0, 0.0]]])  # (2, 1, 2)
+    e = np.array([[[8.0 - 2.1, 5.0]], [[8.0 - 2.1 + 2.0, 0.0]]])  # 5 m and 2 m off the anchor
+    moved = within_reach(e, slots, anchor, np.full((2, 1), 3.5))
+    assert moved[0, 0] + slots[0] - anchor[0, 0] == pytest.approx([0.0, 3.5])
+    assert moved[1, 0] == pytest.approx(e[1, 0])
+
+
+@pytest.mark.parametrize("reach", [False, True])
+def test_a_lost_follower_cannot_push_the_navigator_beyond_its_reach(reach):
+    """Follower 0, 10 m from the navigator (at rest) and hearing no one, drives at 0.5 m/s
+    straight at where it was. Within 6 s it is 7 m from that place, and the zone's edge starts
+    pushing the estimate ahead of it: without the bound the phantom recedes at the follower's
+    own speed for as long as it drives (the chase that never ends); with it, no farther from
+    the last known place than the navigator's top speed allows (0.35 m/s x 40 s = 14 m against
+    17 m, and the gap grows by 0.15 m/s)."""
+    world = World(NOISELESS, [0])
+    world.obs_radius_m[:] = 0.0
+    world.state[0, 0, :2] += 6.0  # p_i - p_0 = (8.1, 6): 10.06 m
+    rel = world.state[0, 0, :2] - world.nav_state[0, :2]
+    world.state[0, 0, ALPHA] = np.arctan2(-rel[1], -rel[0])
+    world.state[0, 0, V] = 0.5
+    m_heard = world.measure()
+    m_heard.in_range[0, 0, 0] = m_heard.broadcast_valid[0, 0] = True  # the step before
+    m = world.measure()
+    assert not m.in_range[0, 0].any()
+    tracking = TrackingController(
+        NOISELESS, world.slots_m, TrackingParams(navigator_within_reach=reach)
+    )
+    anchor = tracking.estimate_error(m_heard)[0, 0] + world.slots_m[0]  # (8.1, 6) m
+    steps = 400  # 40 s: 20 m driven
+    for _ in range(steps):
+        e = tracking.estimate_error(m)[0, 0]
+    phantom_moved_m = np.linalg.norm(
+        e + world.slots_m[0] - (anchor - 20.0 * rel / np.linalg.norm(rel))
+    )
+    if reach:  # where the two disagree, the navigator's reach wins: it cannot be farther
+        since_s = (steps - 1) * NOISELESS.dt_s  # the first step alone is known: 0 s
+        assert phantom_moved_m == pytest.approx(NOISELESS.nav_v_max_mps * since_s)
+    else:
+        assert np.linalg.norm(e + world.slots_m[0]) == pytest.approx(NOISELESS.connection_zone_m)
+        assert phantom_moved_m == pytest.approx(20.0 - (np.linalg.norm(rel) - 7.0))
 
 
 def test_goal_frame_offset_bends_round_a_cylinder_on_the_side_the_robot_is_on():
