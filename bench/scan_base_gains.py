@@ -5,8 +5,11 @@ in each robustness cell, on worlds no evaluation or training uses.
 
 A set overrides fields of ``TrackingParams`` ("tracking") and ``StreamControllerParams``
 ("stream"); {} is the defaults. Prints one line per set: tracking error [m] and collision rate
-[%] per cell, and with ``--encounters`` a second line: each canonical encounter's closest
-approach [m] and final error [m] (FAIL where the encounter test would fail). Defaults: seeds
+[%] per cell; with ``--worst N`` a line per cell with the set's N worst worlds by tracking
+error (seed: metres) and, for every set after the first, the paired difference of its tracking
+error to the first set's over the same worlds, with its 95 % bootstrap interval; with
+``--encounters`` a line: each canonical encounter's closest approach [m] and final error [m]
+(FAIL where the encounter test would fail). Defaults: seeds
 5000.. (held out: the evaluations use 0..99, training 10^6 and up, validation 900000..), 32
 worlds x 1000 steps. A changed default means retraining every shipped policy
 (docs/TRAINING.md): this script only measures.
@@ -18,6 +21,9 @@ import argparse
 import json
 from typing import Callable
 
+import numpy as np
+
+from formation_control.comparison import difference_text, paired_difference
 from formation_control.controllers.stream import StreamController, StreamControllerParams
 from formation_control.controllers.tracking import TrackingParams
 from formation_control.encounters import run_encounters
@@ -69,12 +75,28 @@ def factory(gains: dict, params: WorldParams) -> Callable[[FormationSetup], Stre
     return make
 
 
-def scan(gains: dict, cell: str, seed0: int, n_worlds: int, steps: int) -> dict[str, float]:
-    """Metrics of ``stream-controller`` with ``gains`` in ``cell``."""
+def scan(
+    gains: dict, cell: str, seed0: int, n_worlds: int, steps: int
+) -> tuple[dict[str, float], np.ndarray]:
+    """Metrics of ``stream-controller`` with ``gains`` in ``cell``, and each world's tracking
+    error [m] (n_worlds,)."""
     params = cell_params(WorldParams(), cell)
     seeds = range(seed0, seed0 + n_worlds)
     metrics, _ = run_episodes(params, factory(gains, params), seeds, steps)
-    return metrics.result()
+    return metrics.result(), metrics.per_episode()["tracking_error_m"]
+
+
+def worst_line(
+    cell: str, errors_m: np.ndarray, first_m: np.ndarray | None, seed0: int, n: int
+) -> str:
+    """A cell's ``n`` worst worlds (seed: error) and the paired difference to the first set."""
+    worst = np.argsort(errors_m)[::-1][:n]
+    line = f"  {cell} worst " + ", ".join(f"{seed0 + k}: {errors_m[k]:.2f}" for k in worst)
+    if first_m is not None:
+        line += "; against the first set: " + difference_text(
+            paired_difference(errors_m, first_m), "m"
+        )
+    return line
 
 
 def encounters(gains: dict) -> str:
@@ -100,6 +122,12 @@ def main() -> None:
     parser.add_argument("--worlds", type=int, default=32, help="worlds per cell (default 32)")
     parser.add_argument("--steps", type=int, default=1000, help="steps per world (default 1000)")
     parser.add_argument(
+        "--worst",
+        type=int,
+        default=0,
+        help="print each cell's N worst worlds and the paired difference to the first set",
+    )
+    parser.add_argument(
         "--encounters", action="store_true", help="also run the canonical encounters per set"
     )
     args = parser.parse_args()
@@ -114,18 +142,26 @@ def main() -> None:
             checked_gains(gains)
         except ValueError as exc:
             parser.error(f"gain set {json.dumps(gains)}: {exc}")
+    if args.worst < 0:
+        parser.error(f"--worst must be 0 or more, got {args.worst}")
     cells = [c.strip() for c in args.cells.split(",")]
     for cell in cells:
         try:
             parse_cell(cell)
         except ValueError as exc:
             parser.error(str(exc))
-    for gains in sets:
-        row = []
+    first: dict[str, np.ndarray] = {}  # the first set's per-world errors, by cell
+    for k, gains in enumerate(sets):
+        row, worst = [], []
         for cell in cells:
-            r = scan(gains, cell, args.seed0, args.worlds, args.steps)
+            r, errors_m = scan(gains, cell, args.seed0, args.worlds, args.steps)
             row.append(f"{cell} {r['tracking_error_m']:.3f} m {r['collision_rate_pct']:.3f} %")
+            first.setdefault(cell, errors_m)
+            ref = first[cell] if k else None
+            worst.append(worst_line(cell, errors_m, ref, args.seed0, args.worst))
         print(json.dumps(gains), "|", " | ".join(row), flush=True)
+        if args.worst > 0:
+            print("\n".join(worst), flush=True)
         if args.encounters:
             print("  encounters |", encounters(gains), flush=True)
 

@@ -100,7 +100,7 @@ class WorldParams:
         0.0707, "Footprint disc radius [m] (circumscribes the 0.1 m square)", 0.0, 1.0
     )
     # --- navigator (virtual agent 0)
-    nav_v_max_mps: float = spec(0.35, "Navigator cruise speed [m/s]", 0.0, 5.0)
+    nav_v_max_mps: float = spec(0.35, "Navigator cruise speed, its top speed [m/s]", 0.0, 5.0)
     nav_omega_max_radps: float = spec(
         0.06, "Navigator maximum |angular velocity| [rad/s]", 0.0, 5.0
     )

@@ -10,7 +10,8 @@ change of e and the follower's own odometry (a follower never learns p_0 itself)
 low-pass filtered because the process noise moves the follower ~0.1 m per step.
 While the navigator is out of the connection zone, e comes from the neighbours in range, and
 only with none of them heard is it dead-reckoned; an estimate that would put the navigator
-inside the zone is moved out to its edge (``formation_control/estimators.py``).
+inside the zone is moved out to its edge, and a dead-reckoned one is kept within the navigator's
+reach (its top speed times the time since it was last known; ``formation_control/estimators.py``).
 """
 
 from __future__ import annotations

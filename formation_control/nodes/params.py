@@ -211,7 +211,8 @@ class ControllerNodeParams:
     nav_v_max_mps: float = world_spec(
         "nav_v_max_mps",
         "The navigator's top speed: while no one is heard, the estimate of where it is stays "
-        "within this speed times the time since it was last known [m/s]",
+        "within this speed times the time since it was last known; set it to at least the real "
+        "navigator's (a smaller value leaves a lost robot behind a faster navigator) [m/s]",
     )
     lidar_n_beams: int = world_spec(
         "lidar_n_beams", "Beams the controller resamples every scan to"

@@ -149,10 +149,15 @@ def with_added_params(trained: dict) -> dict:
 def params_problem(trained: dict, ours: dict) -> str | None:
     """The first parameter (``group.name``) whose trained value is not this code's, as a
     phrase, or None; a parameter added since the record was made counts at its old value."""
-    trained = with_added_params(trained)
+    recorded, trained = trained, with_added_params(trained)
     for group in sorted(set(trained) | set(ours)):
         a, b = trained.get(group, {}), ours.get(group, {})
         for name in sorted(set(a) | set(b)):
+            if name in a and name not in recorded.get(group, {}) and a[name] != b.get(name):
+                return (
+                    f"model predates {group}.{name} (so was trained as with {a[name]!r}), "
+                    f"this code has {b.get(name)!r}"
+                )
             if name not in b:
                 return (
                     f"model trained with {group}.{name} = {a[name]!r}, "

@@ -139,7 +139,10 @@ def test_a_record_made_before_a_parameter_was_added_counts_it_at_its_old_value(t
     del recorded["tracking"]["k_along"]
     (tmp_path / "policy.json").write_text(json.dumps(config))
     assert with_added_params(recorded)["tracking"]["k_along"] == 0.15
-    with pytest.raises(ModelError, match="tracking.k_along = 0.15, this code has 0.3"):
+    with pytest.raises(
+        ModelError,
+        match=r"predates tracking.k_along \(so was trained as with 0.15\), this code has 0.3",
+    ):
         OnnxPolicy(tmp_path, *limits)
     recorded["tracking"]["k_along"] = TrackingParams().k_along
     base = recorded["stream_controller"]
@@ -147,7 +150,9 @@ def test_a_record_made_before_a_parameter_was_added_counts_it_at_its_old_value(t
         del base[name]
     (tmp_path / "policy.json").write_text(json.dumps(config))
     assert with_added_params(recorded)["stream_controller"]["give_way_range_m"] == 0.0
-    with pytest.raises(ModelError, match="give_way_range_m = 0.0, this code has 1.5"):
+    with pytest.raises(
+        ModelError, match=r"give_way_range_m \(so was trained as with 0.0\), this code has 1.5"
+    ):
         OnnxPolicy(tmp_path, *limits)
 
 
