@@ -156,11 +156,12 @@ def main() -> None:
         for cell in cells:
             r, errors_m = scan(gains, cell, args.seed0, args.worlds, args.steps)
             row.append(f"{cell} {r['tracking_error_m']:.3f} m {r['collision_rate_pct']:.3f} %")
-            first.setdefault(cell, errors_m)
-            ref = first[cell] if k else None
-            worst.append(worst_line(cell, errors_m, ref, args.seed0, args.worst))
+            if args.worst > 0:  # the bootstrap only when asked
+                first.setdefault(cell, errors_m)
+                ref = first[cell] if k else None
+                worst.append(worst_line(cell, errors_m, ref, args.seed0, args.worst))
         print(json.dumps(gains), "|", " | ".join(row), flush=True)
-        if args.worst > 0:
+        if worst:
             print("\n".join(worst), flush=True)
         if args.encounters:
             print("  encounters |", encounters(gains), flush=True)
