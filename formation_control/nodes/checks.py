@@ -91,3 +91,37 @@ class ReasonThrottle:
         if kind not in self.last or t - self.last[kind] >= self.period_s:
             self.last[kind] = t
             self.say(reason)
+
+
+class StampPeriod:
+    """The period of a stamped stream [s]: the median of its last ``n`` stamp intervals, None
+    until there are ``n``. A stamp that does not move forward (a bag played again, a driver
+    restarted) starts it over. The median, not the mean: a driver's jitter and one dropped
+    message must not make a healthy stream look slow."""
+
+    def __init__(self, n: int) -> None:
+        self.n = n
+        self.last_ns: int | None = None
+        self.intervals_s: list[float] = []
+
+    def add(self, t_ns: int) -> float | None:
+        if self.last_ns is not None and t_ns <= self.last_ns:
+            self.intervals_s.clear()
+        elif self.last_ns is not None:
+            self.intervals_s = [*self.intervals_s[-(self.n - 1) :], (t_ns - self.last_ns) * 1e-9]
+        self.last_ns = t_ns
+        return float(np.median(self.intervals_s)) if len(self.intervals_s) == self.n else None
+
+
+def period_problem(period_s: float | None, dt_s: float, tolerance: float) -> str | None:
+    """Why a scan ``period_s`` cannot pace the control loop (``sync: scan``: one step per scan),
+    or None. The controller, its estimators and a policy were made for one step every ``dt_s``:
+    at another rate the accelerations are held for the wrong time and the velocity estimates
+    are off by the ratio."""
+    if period_s is None or abs(period_s - dt_s) <= tolerance * dt_s:
+        return None
+    return (
+        f"period {period_s:.3f} s (median of its stamps), but dt_s is {dt_s:.3f} s: with sync "
+        f"'scan' each scan is one control step, so the controller runs at the wrong rate; use "
+        f"sync 'timer' (steps every dt_s from the latest scan) or a lidar at {1.0 / dt_s:g} Hz"
+    )

@@ -12,7 +12,8 @@ stay clear).
 ``sync: timer`` (the default, a robot's drivers): a step every dt_s from the latest good input
 of each kind, whatever their rates and stamps. ``sync: scan``: a step on every good scan, from
 the latest of the others, the command stamped with the scan's stamp (a control loop paced by
-its lidar: no second clock beating against the scans, and no /clock needed). ``sync: lockstep``
+its lidar: no second clock beating against the scans, and no /clock needed; it warns when the
+scans' period is not dt_s). ``sync: lockstep``
 (the simulator's trial): a step when scan, odom, relative and bearings of one stamp have
 arrived. Every message is checked first (``checks``); a bad one is dropped with a warning per
 reason. The robot stops (stamped zero commands, for ``stop_hold_s``) while scan, odom or
@@ -38,7 +39,9 @@ from formation_control.formation import FormationSetup
 from formation_control.methods import controller_factory
 from formation_control.nodes.checks import (
     ReasonThrottle,
+    StampPeriod,
     odometry_problem,
+    period_problem,
     scan_is_blind,
     scan_problem,
 )
@@ -68,6 +71,8 @@ TOPICS = {  # input -> its topic (relative to the robot's namespace but the broa
     "bearings": "/navigator/bearings",
 }
 WARN_EVERY_S = 5.0  # a warning's reason is repeated at most this often
+SCAN_PERIOD_INTERVALS = 20  # sync 'scan': the scan period is the median of this many intervals
+SCAN_PERIOD_TOLERANCE = 0.15  # ... and is warned about when off dt_s by more than this fraction
 
 
 class FollowerControllerNode(Node):
@@ -128,6 +133,7 @@ class FollowerControllerNode(Node):
         self.stopped_since: int | None = None  # age clock [ns] when the robot was stopped
         self.stop_reasons: tuple[str, ...] = ()
         self.warn = ReasonThrottle(self.get_logger().warning, time.monotonic, WARN_EVERY_S)
+        self.scan_period = StampPeriod(SCAN_PERIOD_INTERVALS)
         frame = f"robot_{p.robot_index}/base_link"
         # one command message of each type, refilled every step (publish serialises it at once)
         self.cmd_accel = AccelStamped()
@@ -196,6 +202,9 @@ class FollowerControllerNode(Node):
             self.blind = scan_is_blind(msg.ranges, msg.range_min, msg.range_max)
         self.latest[name] = (t_ns, self.age_now_ns(), kept)
         if self.p.sync == "scan" and name == "scan":
+            reason = period_problem(self.scan_period.add(t_ns), self.p.dt_s, SCAN_PERIOD_TOLERANCE)
+            if reason:
+                self.warn(f"{TOPICS[name]}: {reason}")
             if not self.stop_if_unusable():
                 self.compute(t_ns)  # stamped as its scan: the command answers that scan
         elif self.p.sync == "lockstep":

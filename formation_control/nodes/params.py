@@ -166,7 +166,8 @@ class ControllerNodeParams:
         "timer",
         "'timer': step every dt_s from the latest input of each kind, whatever their rates and "
         "stamps (a robot's drivers); 'scan': step on every good scan, from the latest of the "
-        "others (no timer beating against the lidar's); 'lockstep': step when scan, odom, "
+        "others (no timer beating against the lidar's; for a lidar at 1/dt_s, warned "
+        "otherwise); 'lockstep': step when scan, odom, "
         "relative and bearings of one stamp have arrived (the simulator's deterministic trial)",
     )
     scan_max_age_s: float = max_age_spec("Stop while the last good scan is older than this [s]")

@@ -71,14 +71,20 @@ class StandInRobot:
     for one control period (``dt_s``), as a motor controller holds a command until the next, so
     its path is the same however late the commands arrive. Its drivers publish scan, odom,
     relative measurements (the navigator only) and the navigator's broadcast at wall-clock
-    rates. ``bad``: a function name -> message or None that replaces a driver's message."""
+    rates (``rates_hz``, name -> Hz). ``bad``: a function name -> message or None that replaces
+    a driver's message."""
 
-    def __init__(self, discs: list[tuple[float, float, float]], seed: int = 0) -> None:
+    def __init__(
+        self,
+        discs: list[tuple[float, float, float]],
+        seed: int = 0,
+        rates_hz: dict[str, float] = RATES_HZ,
+    ) -> None:
         self.node = rclpy.create_node("stand_in_robot")
         self.executor = rclpy.executors.SingleThreadedExecutor()
         self.executor.add_node(self.node)
         self.rng = np.random.default_rng(seed)
-        self.discs = discs
+        self.discs, self.rates_hz = discs, rates_hz
         self.pose = np.zeros(3)  # x, y, yaw
         self.v = self.omega = 0.0
         n = self.node
@@ -159,10 +165,10 @@ class StandInRobot:
     def run(self, seconds: float) -> list[AccelStamped]:
         """The drivers at their rates (each period jittered by +/-20 %) for ``seconds``."""
         start = len(self.commands)
-        due = {name: time.monotonic() for name in RATES_HZ}
+        due = {name: time.monotonic() for name in self.rates_hz}
         t_end = time.monotonic() + seconds
         while (now := time.monotonic()) < t_end:
-            for name, rate in RATES_HZ.items():
+            for name, rate in self.rates_hz.items():
                 if now >= due[name]:
                     msg = (
                         self.bad[name](self.message(name))
@@ -440,3 +446,28 @@ def test_with_sim_time_a_stalled_clock_does_not_stall_the_stop():
     assert len(after) >= 15, len(after)  # ~10 Hz for 2 s
     assert all(m.accel.linear.x == 0.0 and m.accel.angular.z == 0.0 for m in after)
     assert "stopping: scan (" in out
+
+
+@pytest.mark.parametrize("scan_hz", [10.0, 5.0])
+def test_sync_scan_warns_when_the_lidar_does_not_run_at_the_control_rate(scan_hz: float):
+    """``sync: scan`` makes each scan one control step of dt_s (0.1 s): a 5 Hz lidar (the
+    LDS-01's rate) would run the controller at half its rate, so the node says so and what to
+    do, and steps on every scan all the same; at 10 Hz (+/-20 % jitter) it says nothing."""
+    proc = start_node("-p", "sync:=scan")
+    rclpy.init()
+    robot = StandInRobot([], rates_hz={**RATES_HZ, "scan": scan_hz})
+    try:
+        robot.wait_matched()
+        commands = robot.run(6.0)
+    finally:
+        robot.close()
+        rclpy.try_shutdown()
+        out = stop_node(proc)
+    rate_hz = len(commands) / 6.0
+    assert 0.7 * scan_hz <= rate_hz <= 1.2 * scan_hz, rate_hz  # one command per scan
+    warned = [line for line in out.splitlines() if "WARN" in line and "scan: period" in line]
+    if scan_hz == 10.0:
+        assert not warned, out
+    else:
+        assert len(warned) == 1, out  # throttled: once per 5 s
+        assert "but dt_s is 0.100 s" in warned[0] and "sync 'timer'" in warned[0], warned[0]

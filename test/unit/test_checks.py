@@ -8,7 +8,9 @@ import pytest
 
 from formation_control.nodes.checks import (
     ReasonThrottle,
+    StampPeriod,
     odometry_problem,
+    period_problem,
     scan_is_blind,
     scan_problem,
 )
@@ -97,3 +99,26 @@ def test_reason_throttle_takes_reasons_that_differ_in_numbers_for_one():
         "odom: message dropped: orientation quaternion of norm 0.203",
         "odom: message dropped: pose x is nan",
     ]
+
+
+def test_stamp_period_is_the_median_of_its_last_intervals_and_restarts_on_a_stamp_going_back():
+    rng = np.random.default_rng(0)
+    period = StampPeriod(20)
+    t_ns, got = 0, []
+    for k in range(40):  # a 5 Hz lidar, +/-20 % jitter, one message lost at k = 30
+        t_ns += int(0.2e9 * rng.uniform(0.8, 1.2)) * (2 if k == 30 else 1)
+        got.append(period.add(t_ns))
+    assert got[:20] == [None] * 20  # 21 stamps give the first 20 intervals
+    assert all(abs(p - 0.2) < 0.02 for p in got[20:]), got[20:]
+    assert period.add(t_ns) is None  # the same stamp again: a bag played twice, start over
+    assert period.add(t_ns + 100_000_000) is None
+
+
+def test_period_problem_names_the_rate_and_what_to_do_only_beyond_the_tolerance():
+    assert period_problem(None, 0.1, 0.15) is None
+    assert period_problem(0.114, 0.1, 0.15) is None
+    assert period_problem(0.087, 0.1, 0.15) is None
+    reason = period_problem(0.2, 0.1, 0.15)
+    assert reason.startswith("period 0.200 s (median of its stamps), but dt_s is 0.100 s")
+    assert "sync 'timer'" in reason and "10 Hz" in reason
+    assert period_problem(0.08, 0.1, 0.15) is not None
