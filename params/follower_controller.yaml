@@ -19,3 +19,6 @@
     relative_max_age_s: 0.5
     stop_hold_s: 0.0
     cmd_vel_stamped: false
+    scan_frame_x_m: 0.0
+    scan_frame_y_m: 0.0
+    scan_frame_yaw_deg: 0.0

@@ -19,3 +19,4 @@
     relative_max_age_s: 0.5
     stop_hold_s: 0.5           # then quiet, so twist_mux (or a joystick) can take over
     cmd_vel_stamped: false     # true for ros2_control's diff_drive_controller in Jazzy
+    scan_frame_x_m: -0.032     # base_scan in base_link: the burger's scan_joint (waffle: -0.064)

@@ -73,31 +73,48 @@ def ranges_to_scan(
 
 
 class ScanResampler:
-    """Any LaserScan -> ranges on ``geom``'s beams (+inf = no return).
+    """Any LaserScan -> ranges on ``geom``'s beams (+inf = no return), as seen from base_link.
 
     Readings outside [range_min, range_max] or not finite (NaN, +/-Inf, REP 117) are no return;
     each target beam takes the shortest valid reading whose angle rounds to it (nearest beam),
     so a denser or sparser real lidar feeds the model's geometry.
 
+    ``mount`` is the scan frame's pose in base_link (x [m], y [m], yaw [rad]; the URDF's joint):
+    the model's lidar sat at base_link's origin, so each reading is moved there first, as the
+    point it hit, and binned by its angle and range from the origin. A target beam that no
+    reading falls into is no return.
+
     A lidar keeps its geometry, so the map from its beams to ``geom``'s is worked out once per
     geometry (n, angle_min, angle_increment) and reused: rebuilding it cost ~0.2 ms of every
-    step on this machine. A scan already on ``geom``'s beams skips the map altogether.
+    step on this machine. A scan already on ``geom``'s beams skips the map altogether. A lidar
+    off the origin has no such map (where a reading lands depends on its range): its readings
+    are moved every scan.
     """
 
-    def __init__(self, geom: BeamGeometry) -> None:
+    def __init__(
+        self, geom: BeamGeometry, mount: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    ) -> None:
         self.geom = geom
+        self.shift_m = np.array(mount[:2], dtype=np.float64)  # (2,) lidar origin in base_link
+        self.yaw_rad = float(mount[2])
+        self.moved = bool(np.any(self.shift_m != 0.0))
         self._key: tuple[int, float, float] | None = None
         self._target = np.zeros(0, np.int64)  # (n_src,) target beam of each source beam
         self._on_grid = np.zeros(0, bool)  # (n_src,) its angle rounds to a target beam
         self._identity = False  # source beam k is target beam k, for every k
+        self._unit = np.zeros((0, 2))  # (n_src, 2) each source beam's direction in base_link
+
+    def _bins(self, angles_rad: np.ndarray) -> np.ndarray:
+        g = self.geom
+        offset = np.mod(angles_rad - g.angle_min_rad + 0.5 * g.angle_increment_rad, 2.0 * math.pi)
+        return np.floor(offset / g.angle_increment_rad).astype(np.int64)
 
     def _map(self, n: int, angle_min_rad: float, angle_increment_rad: float) -> None:
-        g = self.geom
-        src_angles = angle_min_rad + angle_increment_rad * np.arange(n)
-        offset = np.mod(src_angles - g.angle_min_rad + 0.5 * g.angle_increment_rad, 2.0 * math.pi)
-        self._target = np.floor(offset / g.angle_increment_rad).astype(np.int64)
-        self._on_grid = self._target < g.n_beams
-        self._identity = n == g.n_beams and bool(np.all(self._target == np.arange(n)))
+        src_angles = self.yaw_rad + angle_min_rad + angle_increment_rad * np.arange(n)
+        self._unit = np.column_stack([np.cos(src_angles), np.sin(src_angles)])
+        self._target = self._bins(src_angles)
+        self._on_grid = self._target < self.geom.n_beams
+        self._identity = n == self.geom.n_beams and bool(np.all(self._target == np.arange(n)))
         self._key = (n, angle_min_rad, angle_increment_rad)
 
     def __call__(self, msg: LaserScan) -> np.ndarray:
@@ -105,12 +122,16 @@ class ScanResampler:
         key = (len(r), float(msg.angle_min), float(msg.angle_increment))
         if key != self._key:
             self._map(*key)
-        ok = (
-            np.isfinite(r)
-            & (r >= msg.range_min)
-            & (r <= msg.range_max)
-            & (r < self.geom.range_max_m)
-        )
+        ok = np.isfinite(r) & (r >= msg.range_min) & (r <= msg.range_max)
+        if self.moved:
+            out = np.full(self.geom.n_beams, np.inf)
+            hit = self.shift_m + np.where(ok, r, 0.0)[:, None] * self._unit  # (n_src, 2)
+            d = np.hypot(hit[:, 0], hit[:, 1])
+            target = self._bins(np.arctan2(hit[:, 1], hit[:, 0]))
+            keep = ok & (target < self.geom.n_beams) & (d < self.geom.range_max_m)
+            np.minimum.at(out, target[keep], d[keep])
+            return out
+        ok &= r < self.geom.range_max_m
         if self._identity:
             return np.where(ok, r, np.inf)
         out = np.full(self.geom.n_beams, np.inf)

@@ -103,7 +103,9 @@ class FollowerControllerNode(Node):
             0.0,
             p.lidar_range_max_m,
         )
-        self.resample = ScanResampler(self.geom)
+        self.resample = ScanResampler(
+            self.geom, (p.scan_frame_x_m, p.scan_frame_y_m, math.radians(p.scan_frame_yaw_deg))
+        )
         formation = formation_slots(
             WorldParams(
                 n_followers=len(p.slot_angles_deg),
@@ -134,6 +136,7 @@ class FollowerControllerNode(Node):
         self.stop_reasons: tuple[str, ...] = ()
         self.warn = ReasonThrottle(self.get_logger().warning, time.monotonic, WARN_EVERY_S)
         self.scan_period = StampPeriod(SCAN_PERIOD_INTERVALS)
+        self.scan_frame: str | None = None  # the last scan's frame_id, said when it changes
         frame = f"robot_{p.robot_index}/base_link"
         # one command message of each type, refilled every step (publish serialises it at once)
         self.cmd_accel = AccelStamped()
@@ -200,6 +203,9 @@ class FollowerControllerNode(Node):
         t_ns = stamp_ns(msg.header.stamp)
         if name == "scan":
             self.blind = scan_is_blind(msg.ranges, msg.range_min, msg.range_max)
+            if msg.header.frame_id != self.scan_frame:
+                self.scan_frame = msg.header.frame_id
+                self.get_logger().info(self.scan_frame_said())
         self.latest[name] = (t_ns, self.age_now_ns(), kept)
         if self.p.sync == "scan" and name == "scan":
             reason = period_problem(self.scan_period.add(t_ns), self.p.dt_s, SCAN_PERIOD_TOLERANCE)
@@ -213,6 +219,19 @@ class FollowerControllerNode(Node):
                 self.last_ns = t_ns
                 if not self.stop_if_unusable():
                     self.compute(t_ns)
+
+    def scan_frame_said(self) -> str:
+        p = self.p
+        pose = (p.scan_frame_x_m, p.scan_frame_y_m, p.scan_frame_yaw_deg)
+        if pose == (0.0, 0.0, 0.0):
+            return (
+                f"scan frame '{self.scan_frame}': taken as base_link's (set scan_frame_x_m, "
+                "scan_frame_y_m, scan_frame_yaw_deg to its pose in base_link if it is not)"
+            )
+        return (
+            f"scan frame '{self.scan_frame}': at x {pose[0]:g} m, y {pose[1]:g} m, yaw "
+            f"{pose[2]:g} deg in base_link; its readings are moved to base_link's origin"
+        )
 
     def age_now_ns(self) -> int:
         """Now on the clock the inputs' ages are measured with: the steady clock

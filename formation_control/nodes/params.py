@@ -195,6 +195,21 @@ class ControllerNodeParams:
         "Publish cmd_vel as geometry_msgs/TwistStamped (what Jazzy's diff_drive_controller "
         "takes) instead of Twist",
     )
+    scan_frame_x_m: float = spec(
+        0.0,
+        "x of the scan's frame (the lidar) in base_link, forward (the URDF joint's; REP 103): "
+        "readings are moved to base_link's origin, where the model's lidar sat [m]",
+        -5.0,
+        5.0,
+    )
+    scan_frame_y_m: float = spec(0.0, "y of the scan's frame in base_link, left [m]", -5.0, 5.0)
+    scan_frame_yaw_deg: float = spec(
+        0.0,
+        "Yaw of the scan's frame in base_link, counter-clockwise (180 = a lidar mounted "
+        "backwards) [deg]",
+        -180.0,
+        180.0,
+    )
     dt_s: float = world_spec(
         "dt_s", "Control period used to integrate accelerations into cmd_vel [s]"
     )

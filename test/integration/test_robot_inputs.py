@@ -79,12 +79,14 @@ class StandInRobot:
         discs: list[tuple[float, float, float]],
         seed: int = 0,
         rates_hz: dict[str, float] = RATES_HZ,
+        mount: tuple[float, float, float] = (0.0, 0.0, 0.0),
     ) -> None:
+        """``mount``: the lidar's pose in base_link (x [m], y [m], yaw [rad])."""
         self.node = rclpy.create_node("stand_in_robot")
         self.executor = rclpy.executors.SingleThreadedExecutor()
         self.executor.add_node(self.node)
         self.rng = np.random.default_rng(seed)
-        self.discs, self.rates_hz = discs, rates_hz
+        self.discs, self.rates_hz, self.mount = discs, rates_hz, mount
         self.pose = np.zeros(3)  # x, y, yaw
         self.v = self.omega = 0.0
         n = self.node
@@ -139,9 +141,14 @@ class StandInRobot:
             return msg
         if name == "scan":
             discs = np.array(self.discs, dtype=float).reshape(1, -1, 3)
+            mx, my, myaw = self.mount
+            at = [
+                x + mx * math.cos(yaw) - my * math.sin(yaw),
+                y + mx * math.sin(yaw) + my * math.cos(yaw),
+            ]
             ranges = cast_reference(
-                self.pose[None, None, :2],
-                self.pose[None, None, 2],
+                np.array(at)[None, None],
+                np.array([[yaw + myaw]]),
                 discs[..., :2],
                 discs[..., 2],
                 0.0,
@@ -471,3 +478,25 @@ def test_sync_scan_warns_when_the_lidar_does_not_run_at_the_control_rate(scan_hz
     else:
         assert len(warned) == 1, out  # throttled: once per 5 s
         assert "but dt_s is 0.100 s" in warned[0] and "sync 'timer'" in warned[0], warned[0]
+
+
+def test_a_lidar_mounted_off_base_link_and_backwards_is_used_where_it_is():
+    """The lidar 0.2 m ahead of base_link, mounted backwards (yaw 180 deg), frame base_scan: told
+    so by its three parameters, the node goes round the disc on the path without contact, as
+    with the lidar at the origin, and says how it reads the frame."""
+    proc = start_node("-p", "scan_frame_x_m:=0.2", "-p", "scan_frame_yaw_deg:=180.0")
+    rclpy.init()
+    disc = (1.6, 0.0, 0.3)
+    robot = StandInRobot([disc], mount=(0.2, 0.0, math.pi))
+    try:
+        robot.wait_matched()
+        robot.run(15.0)
+        path = np.array(robot.path)
+    finally:
+        robot.close()
+        rclpy.try_shutdown()
+        out = stop_node(proc)
+    gap = np.hypot(path[:, 1] - disc[0], path[:, 2] - disc[1]) - disc[2]
+    assert gap.min() > LIMITS.body_radius_m, gap.min()
+    assert path[-1, 1] > disc[0] and np.abs(path[:, 2]).max() > 0.3  # it went round it
+    assert "scan frame 'base_scan': at x 0.2 m, y 0 m, yaw 180 deg in base_link" in out, out
