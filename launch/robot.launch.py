@@ -3,9 +3,10 @@
 
 The node runs in the robot's namespace on a timer (``sync: timer``; ``sync:=scan`` steps on
 every scan), reads the package's ``params/world.yaml`` then ``params_file`` (default
-``params/turtlebot3.yaml``, a TurtleBot3-like lidar), and its lidar, odometry, measurement,
-bearing and velocity command topics are remapped to the robot's drivers. ``ros2 launch ...
---show-args`` lists the arguments.
+``params/turtlebot3.yaml``, a TurtleBot3-like lidar) then the arguments given (they win over
+both files: ``scan_frame_x_m:=0.2``, the lidar's pose in base_link), and its lidar, odometry,
+measurement, bearing and velocity command topics are remapped to the robot's drivers.
+``ros2 launch ... --show-args`` lists the arguments.
 """
 
 import os
@@ -42,6 +43,9 @@ ARGUMENTS = [  # name, default, description, choices (None: any value)
     ),
     ("bearings_topic", "/navigator/bearings", "The navigator's bearing broadcast", None),
     ("sync", "timer", "timer: step every dt_s; scan: step on every scan", ["timer", "scan"]),
+    ("scan_frame_x_m", "", "The lidar's x in base_link [m]; empty = params_file's", None),
+    ("scan_frame_y_m", "", "The lidar's y in base_link [m]; empty = params_file's", None),
+    ("scan_frame_yaw_deg", "", "The lidar's yaw in base_link [deg]; empty = params_file's", None),
     (
         "use_sim_time",
         "false",
@@ -63,6 +67,12 @@ def nodes(context) -> list[Node]:
     }
     if arg["model_dir"]:
         values["model_dir"] = arg["model_dir"]
+    for name in ("scan_frame_x_m", "scan_frame_y_m", "scan_frame_yaw_deg"):
+        if arg[name]:
+            try:
+                values[name] = float(arg[name])
+            except ValueError:
+                raise ValueError(f"launch argument {name}:={arg[name]!r}: not a number") from None
     return [
         Node(
             package=PACKAGE,

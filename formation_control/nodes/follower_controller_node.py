@@ -71,6 +71,7 @@ TOPICS = {  # input -> its topic (relative to the robot's namespace but the broa
     "bearings": "/navigator/bearings",
 }
 WARN_EVERY_S = 5.0  # a warning's reason is repeated at most this often
+BASE_FRAMES = ("base_link", "base_footprint")  # REP 105's body frames: a scan in one is not off it
 SCAN_PERIOD_INTERVALS = 20  # sync 'scan': the scan period is the median of this many intervals
 SCAN_PERIOD_TOLERANCE = 0.15  # ... and is warned about when off dt_s by more than this fraction
 
@@ -205,7 +206,8 @@ class FollowerControllerNode(Node):
             self.blind = scan_is_blind(msg.ranges, msg.range_min, msg.range_max)
             if msg.header.frame_id != self.scan_frame:
                 self.scan_frame = msg.header.frame_id
-                self.get_logger().info(self.scan_frame_said())
+                said, odd = self.scan_frame_said()
+                (self.get_logger().warning if odd else self.get_logger().info)(said)
         self.latest[name] = (t_ns, self.age_now_ns(), kept)
         if self.p.sync == "scan" and name == "scan":
             reason = period_problem(self.scan_period.add(t_ns), self.p.dt_s, SCAN_PERIOD_TOLERANCE)
@@ -220,18 +222,26 @@ class FollowerControllerNode(Node):
                 if not self.stop_if_unusable():
                     self.compute(t_ns)
 
-    def scan_frame_said(self) -> str:
+    def scan_frame_said(self) -> tuple[str, bool]:
+        """How the node reads the scan's frame, and whether that looks wrong: a scan already
+        in base_link (a driver or filter that transformed it) whose pose is set off it."""
         p = self.p
         pose = (p.scan_frame_x_m, p.scan_frame_y_m, p.scan_frame_yaw_deg)
         if pose == (0.0, 0.0, 0.0):
             return (
                 f"scan frame '{self.scan_frame}': taken as base_link's (set scan_frame_x_m, "
                 "scan_frame_y_m, scan_frame_yaw_deg to its pose in base_link if it is not)"
-            )
-        return (
+            ), False
+        said = (
             f"scan frame '{self.scan_frame}': at x {pose[0]:g} m, y {pose[1]:g} m, yaw "
             f"{pose[2]:g} deg in base_link; its readings are moved to base_link's origin"
         )
+        if self.scan_frame.rsplit("/", 1)[-1] in BASE_FRAMES:
+            return said + (
+                f", although '{self.scan_frame}' is base_link's own frame: if the scan is already "
+                "in base_link, set the three scan_frame_* to 0"
+            ), True
+        return said, False
 
     def age_now_ns(self) -> int:
         """Now on the clock the inputs' ages are measured with: the steady clock
@@ -255,7 +265,7 @@ class FollowerControllerNode(Node):
             if name not in self.latest:
                 out.append(f"{TOPICS[name]} (none yet)")
             elif self.age_s(name, now_ns) > limit:
-                out.append(f"{TOPICS[name]} ({self.age_s(name, now_ns):.2f} s old)")
+                out.append(f"{TOPICS[name]} ({self.age_s(name, now_ns):.3f} s old > {limit:g} s)")
         if "scan" in self.latest and self.blind:
             out.append("scan blind (no reading in range, none +Inf)")
         return tuple(out)

@@ -205,7 +205,7 @@ class ControllerNodeParams:
     scan_frame_y_m: float = spec(0.0, "y of the scan's frame in base_link, left [m]", -5.0, 5.0)
     scan_frame_yaw_deg: float = spec(
         0.0,
-        "Yaw of the scan's frame in base_link, counter-clockwise (180 = a lidar mounted "
+        "Yaw of the scan's frame in base_link, counter-clockwise (180.0 = a lidar mounted "
         "backwards) [deg]",
         -180.0,
         180.0,

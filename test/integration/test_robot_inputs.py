@@ -80,13 +80,16 @@ class StandInRobot:
         seed: int = 0,
         rates_hz: dict[str, float] = RATES_HZ,
         mount: tuple[float, float, float] = (0.0, 0.0, 0.0),
+        scan_frame: str = "base_scan",
     ) -> None:
-        """``mount``: the lidar's pose in base_link (x [m], y [m], yaw [rad])."""
+        """``mount``: the lidar's pose in base_link (x [m], y [m], yaw [rad]); its scans are
+        framed ``scan_frame``."""
         self.node = rclpy.create_node("stand_in_robot")
         self.executor = rclpy.executors.SingleThreadedExecutor()
         self.executor.add_node(self.node)
         self.rng = np.random.default_rng(seed)
         self.discs, self.rates_hz, self.mount = discs, rates_hz, mount
+        self.scan_frame = scan_frame
         self.pose = np.zeros(3)  # x, y, yaw
         self.v = self.omega = 0.0
         n = self.node
@@ -155,7 +158,7 @@ class StandInRobot:
                 LIDAR,
             )[0, 0]
             msg = LaserScan()
-            msg.header.stamp, msg.header.frame_id = t, "base_scan"
+            msg.header.stamp, msg.header.frame_id = t, self.scan_frame
             msg.angle_min, msg.angle_increment = LIDAR.angle_min_rad, LIDAR.angle_increment_rad
             msg.angle_max = LIDAR.angle_min_rad + LIDAR.angle_increment_rad * (LIDAR.n_beams - 1)
             msg.range_min, msg.range_max = LIDAR.range_min_m, LIDAR.range_max_m
@@ -500,3 +503,22 @@ def test_a_lidar_mounted_off_base_link_and_backwards_is_used_where_it_is():
     assert gap.min() > LIMITS.body_radius_m, gap.min()
     assert path[-1, 1] > disc[0] and np.abs(path[:, 2]).max() > 0.3  # it went round it
     assert "scan frame 'base_scan': at x 0.2 m, y 0 m, yaw 180 deg in base_link" in out, out
+
+
+def test_a_scan_in_base_link_with_a_mount_set_is_warned_about():
+    """A scan already in base_link (a driver that moved it there) with the mount pose set would
+    be moved twice: the node says so, as a warning."""
+    proc = start_node("-p", "scan_frame_x_m:=0.2")
+    rclpy.init()
+    robot = StandInRobot([], scan_frame="robot_0/base_link")
+    try:
+        robot.wait_matched()
+        robot.run(2.0)
+    finally:
+        robot.close()
+        rclpy.try_shutdown()
+        out = stop_node(proc)
+    warned = [line for line in out.splitlines() if "WARN" in line and "scan frame" in line]
+    assert len(warned) == 1, out
+    assert "'robot_0/base_link' is base_link's own frame" in warned[0], warned[0]
+    assert "set the three scan_frame_* to 0" in warned[0], warned[0]

@@ -260,7 +260,8 @@ def test_robot_launch_runs_one_controller_on_the_robots_topics(workspace, tmp_pa
     cmd = (
         "ros2 launch formation_control robot.launch.py namespace:=tb3 robot_index:=1 "
         "scan_topic:=/tb3/base_scan odom_topic:=/wheel_odom cmd_vel_topic:=/mux/cmd_vel "
-        "relative_topic:=/uwb/neighbours bearings_topic:=/radio/bearings"
+        "relative_topic:=/uwb/neighbours bearings_topic:=/radio/bearings "
+        "scan_frame_x_m:=0.2 scan_frame_yaw_deg:=180.0"  # the arguments win over the files
     )
     proc = start(sourced(workspace, cmd), tmp_path, env, log)
     try:
@@ -284,6 +285,15 @@ def test_robot_launch_runs_one_controller_on_the_robots_topics(workspace, tmp_pa
         assert "/uwb/neighbours: sensor_msgs/msg/PointCloud2" in out, out
         assert "/radio/bearings: sensor_msgs/msg/PointCloud2" in out, out
         assert "/tb3/cmd_accel" in out, out
+        for name, said in (("scan_frame_x_m", "0.2"), ("scan_frame_yaw_deg", "180.0")):
+            got = subprocess.run(
+                sourced(workspace, f"ros2 param get --no-daemon /tb3/follower_controller {name}"),
+                env=env,
+                capture_output=True,
+                text=True,
+                timeout=60,
+            )
+            assert got.stdout.strip() == f"Double value is: {said}", got.stdout + got.stderr
     finally:
         code = ctrl_c(proc)
     text = log.read_text()
