@@ -286,13 +286,20 @@ def test_robot_launch_runs_one_controller_on_the_robots_topics(workspace, tmp_pa
         assert "/radio/bearings: sensor_msgs/msg/PointCloud2" in out, out
         assert "/tb3/cmd_accel" in out, out
         for name, said in (("scan_frame_x_m", "0.2"), ("scan_frame_yaw_deg", "180.0")):
-            got = subprocess.run(
-                sourced(workspace, f"ros2 param get --no-daemon /tb3/follower_controller {name}"),
-                env=env,
-                capture_output=True,
-                text=True,
-                timeout=60,
-            )
+            for _ in range(5):  # as node info: discovery may take more than one --spin-time
+                got = subprocess.run(
+                    sourced(
+                        workspace,
+                        "ros2 param get --no-daemon --spin-time 3 "
+                        f"/tb3/follower_controller {name}",
+                    ),
+                    env=env,
+                    capture_output=True,
+                    text=True,
+                    timeout=60,
+                )
+                if "Node not found" not in got.stdout + got.stderr:
+                    break
             assert got.stdout.strip() == f"Double value is: {said}", got.stdout + got.stderr
     finally:
         code = ctrl_c(proc)
