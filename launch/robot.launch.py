@@ -1,10 +1,10 @@
 """One follower_controller for a real robot:
 ``ros2 launch formation_control robot.launch.py robot_index:=1 scan_topic:=/scan``.
 
-The node runs in the robot's namespace on a timer (``sync: timer``; ``sync:=scan`` steps on
-every scan), reads the package's ``params/world.yaml`` then ``params_file`` (default
-``params/turtlebot3.yaml``, a TurtleBot3-like lidar) then the arguments given (they win over
-both files: ``scan_frame_x_m:=0.2``, the lidar's pose in base_link), and its lidar, odometry,
+The node runs in the robot's namespace, reads the package's ``params/world.yaml`` then
+``params_file`` (default ``params/turtlebot3.yaml``, a TurtleBot3-like lidar on a timer) then
+the node parameters given as arguments (they win over both files: ``sync:=scan``,
+``scan_frame_x_m:=0.2``; one not given keeps the file's value), and its lidar, odometry,
 measurement, bearing and velocity command topics are remapped to the robot's drivers.
 ``ros2 launch ... --show-args`` lists the arguments.
 """
@@ -21,58 +21,72 @@ from launch import LaunchDescription
 
 PACKAGE = "formation_control"
 PARAMS = os.path.join(get_package_share_directory(PACKAGE), "params")
-ARGUMENTS = [  # name, default, description, choices (None: any value)
-    ("namespace", "robot_0", "The robot's namespace (its topics are relative to it)", None),
-    ("robot_index", "0", "This follower's index: its slot and identity", None),
-    (
-        "controller",
-        "ddpg-stream",
-        "ddpg-<cost>, stream-controller, apf-controller or tracking",
-        list(METHODS),
-    ),
-    ("model_dir", "", "Policy directory (actor.onnx, policy.json); empty = shipped one", None),
-    ("params_file", os.path.join(PARAMS, "turtlebot3.yaml"), "The robot's parameter file", None),
-    ("scan_topic", "scan", "The lidar's sensor_msgs/LaserScan topic", None),
-    ("odom_topic", "odom", "The base's nav_msgs/Odometry topic", None),
-    ("cmd_vel_topic", "cmd_vel", "Where velocity commands go (Twist or TwistStamped)", None),
+ARGUMENTS = [  # the launch's own: name, default, description
+    ("namespace", "robot_0", "The robot's namespace (its topics are relative to it)"),
+    ("params_file", os.path.join(PARAMS, "turtlebot3.yaml"), "The robot's parameter file"),
+    ("scan_topic", "scan", "The lidar's sensor_msgs/LaserScan topic"),
+    ("odom_topic", "odom", "The base's nav_msgs/Odometry topic"),
+    ("cmd_vel_topic", "cmd_vel", "Where velocity commands go (Twist or TwistStamped)"),
     (
         "relative_topic",
         "relative_agents",
         "The neighbours' range/bearing table (sensor_msgs/PointCloud2, docs/INTERFACES.md)",
-        None,
     ),
-    ("bearings_topic", "/navigator/bearings", "The navigator's bearing broadcast", None),
-    ("sync", "timer", "timer: step every dt_s; scan: step on every scan", ["timer", "scan"]),
-    ("scan_frame_x_m", "", "The lidar's x in base_link [m]; empty = params_file's", None),
-    ("scan_frame_y_m", "", "The lidar's y in base_link [m]; empty = params_file's", None),
-    ("scan_frame_yaw_deg", "", "The lidar's yaw in base_link [deg]; empty = params_file's", None),
+    ("bearings_topic", "/navigator/bearings", "The navigator's bearing broadcast"),
+]
+
+
+def one_of(*choices: str):
+    def parse(text: str) -> str:
+        if text not in choices:
+            raise ValueError(f"not one of {', '.join(choices)}")
+        return text
+
+    return parse
+
+
+def index(text: str) -> int:
+    if not text.isdigit():
+        raise ValueError("not an index")
+    return int(text)
+
+
+def number(text: str) -> float:
+    try:
+        return float(text)
+    except ValueError:
+        raise ValueError("not a number") from None
+
+
+# the node's parameters, passed only where given (else params_file's): name, description, parse
+PARAMETERS = [
+    ("robot_index", "This follower's index: its slot and identity", index),
+    ("controller", "ddpg-<cost>, stream-controller, apf-controller or tracking", one_of(*METHODS)),
+    ("model_dir", "Policy directory (actor.onnx, policy.json) of a ddpg-* controller", str),
+    ("sync", "timer: step every dt_s; scan: step on every scan", one_of("timer", "scan")),
+    ("scan_frame_x_m", "The lidar's x in base_link [m]", number),
+    ("scan_frame_y_m", "The lidar's y in base_link [m]", number),
+    ("scan_frame_yaw_deg", "The lidar's yaw in base_link [deg]", number),
     (
         "use_sim_time",
-        "false",
-        "Run on /clock (a simulator) instead of the wall clock",
-        ["true", "false"],
+        "true: run on /clock (a simulator) instead of the wall clock",
+        one_of("true", "false"),
     ),
 ]
 
 
 def nodes(context) -> list[Node]:
     arg = {name: LaunchConfiguration(name).perform(context) for name, *_ in ARGUMENTS}
-    if not arg["robot_index"].isdigit():
-        raise ValueError(f"launch argument robot_index:={arg['robot_index']!r}: not an index")
-    values = {
-        "robot_index": int(arg["robot_index"]),
-        "controller": arg["controller"],
-        "use_sim_time": arg["use_sim_time"] == "true",
-        "sync": arg["sync"],
-    }
-    if arg["model_dir"]:
-        values["model_dir"] = arg["model_dir"]
-    for name in ("scan_frame_x_m", "scan_frame_y_m", "scan_frame_yaw_deg"):
-        if arg[name]:
+    values = {}
+    for name, _, parse in PARAMETERS:
+        text = LaunchConfiguration(name).perform(context)
+        if text:
             try:
-                values[name] = float(arg[name])
-            except ValueError:
-                raise ValueError(f"launch argument {name}:={arg[name]!r}: not a number") from None
+                values[name] = parse(text)
+            except ValueError as exc:
+                raise ValueError(f"launch argument {name}:={text!r}: {exc}") from None
+    if "use_sim_time" in values:
+        values["use_sim_time"] = values["use_sim_time"] == "true"
     return [
         Node(
             package=PACKAGE,
@@ -96,8 +110,14 @@ def nodes(context) -> list[Node]:
 def generate_launch_description() -> LaunchDescription:
     return LaunchDescription(
         [
-            DeclareLaunchArgument(name, default_value=default, description=text, choices=choices)
-            for name, default, text, choices in ARGUMENTS
+            DeclareLaunchArgument(name, default_value=default, description=text)
+            for name, default, text in ARGUMENTS
+        ]
+        + [
+            DeclareLaunchArgument(
+                name, default_value="", description=f"{text}; empty = params_file's"
+            )
+            for name, text, _ in PARAMETERS
         ]
         + [OpaqueFunction(function=nodes)]
     )

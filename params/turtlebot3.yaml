@@ -6,8 +6,9 @@
 #   --params-file <share>/params/world.yaml --params-file <share>/params/turtlebot3.yaml
 #   -r __ns:=/robot_0 -r scan:=/scan -r odom:=/odom -r cmd_vel:=/cmd_vel
 # The keys below win over a bare -p on that command line (rcl: a node-specific key outranks
-# /**): change them here, in a later --params-file, or with robot.launch.py's arguments
-# (sync:=scan, scan_frame_x_m:=...). Doubles are written with a point (180.0, not 180).
+# /**): change them in a copy (robot.launch.py params_file:=...), a later --params-file, or
+# with robot.launch.py's arguments (sync:=scan, scan_frame_x_m:=...). Doubles are written with
+# a point (180.0, not 180).
 # The robot's limits stay the world's: the shipped policies were trained for them (a model
 # refuses other accelerations). A robot with other limits needs a policy trained for them,
 # or controller: stream-controller.

@@ -207,7 +207,10 @@ class FollowerControllerNode(Node):
             if msg.header.frame_id != self.scan_frame:
                 self.scan_frame = msg.header.frame_id
                 said, odd = self.scan_frame_said()
-                (self.get_logger().warning if odd else self.get_logger().info)(said)
+                if odd:  # two call sites: rclpy fixes a call site's severity at its first call
+                    self.get_logger().warning(said)
+                else:
+                    self.get_logger().info(said)
         self.latest[name] = (t_ns, self.age_now_ns(), kept)
         if self.p.sync == "scan" and name == "scan":
             reason = period_problem(self.scan_period.add(t_ns), self.p.dt_s, SCAN_PERIOD_TOLERANCE)
@@ -238,8 +241,8 @@ class FollowerControllerNode(Node):
         )
         if self.scan_frame.rsplit("/", 1)[-1] in BASE_FRAMES:
             return said + (
-                f", although '{self.scan_frame}' is base_link's own frame: if the scan is already "
-                "in base_link, set the three scan_frame_* to 0"
+                f", although '{self.scan_frame}' is a body frame (REP 105), not the lidar's: if "
+                "a driver already moved the scan into it, set the three scan_frame_* to 0"
             ), True
         return said, False
 

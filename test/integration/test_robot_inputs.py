@@ -505,20 +505,26 @@ def test_a_lidar_mounted_off_base_link_and_backwards_is_used_where_it_is():
     assert "scan frame 'base_scan': at x 0.2 m, y 0 m, yaw 180 deg in base_link" in out, out
 
 
-def test_a_scan_in_base_link_with_a_mount_set_is_warned_about():
+def test_a_scan_in_base_link_with_a_mount_set_is_warned_about_and_each_new_frame_said():
     """A scan already in base_link (a driver that moved it there) with the mount pose set would
-    be moved twice: the node says so, as a warning."""
+    be moved twice: the node says so, as a warning; when the frame changes to the lidar's it
+    says how it reads that one, as information (and lives: rclpy refuses a call site that
+    changes its severity)."""
     proc = start_node("-p", "scan_frame_x_m:=0.2")
     rclpy.init()
     robot = StandInRobot([], scan_frame="robot_0/base_link")
     try:
         robot.wait_matched()
         robot.run(2.0)
+        robot.scan_frame = "base_scan"
+        moving = [m for m in robot.run(2.0) if m.accel.linear.x != 0.0]
+        assert proc.poll() is None and moving
     finally:
         robot.close()
         rclpy.try_shutdown()
         out = stop_node(proc)
-    warned = [line for line in out.splitlines() if "WARN" in line and "scan frame" in line]
-    assert len(warned) == 1, out
-    assert "'robot_0/base_link' is base_link's own frame" in warned[0], warned[0]
-    assert "set the three scan_frame_* to 0" in warned[0], warned[0]
+    said = [line for line in out.splitlines() if "scan frame" in line]
+    assert len(said) == 2, out
+    assert "WARN" in said[0] and "'robot_0/base_link' is a body frame" in said[0], said[0]
+    assert "set the three scan_frame_* to 0" in said[0], said[0]
+    assert "INFO" in said[1] and "scan frame 'base_scan': at x 0.2 m" in said[1], said[1]

@@ -308,6 +308,23 @@ def test_robot_launch_runs_one_controller_on_the_robots_topics(workspace, tmp_pa
     assert "robot 1: ddpg-stream" in text and "timer" in text, text
 
 
+def test_robot_launch_keeps_the_params_files_values_for_arguments_not_given(workspace, tmp_path):
+    """A copy of turtlebot3.yaml with another controller and sync: the launch passes only the
+    node parameters given, so the file's values reach the node."""
+    mine = tmp_path / "my_robot.yaml"
+    text = (ROOT / "params" / "turtlebot3.yaml").read_text()
+    text = text.replace("controller: ddpg-stream", "controller: stream-controller")
+    mine.write_text(text.replace("sync: timer", "sync: scan"))
+    log = tmp_path / "launch.log"
+    cmd = f"ros2 launch formation_control robot.launch.py params_file:={mine}"
+    proc = start(sourced(workspace, cmd), tmp_path, env_for(tmp_path), log)
+    try:
+        wait_for(log, "robot 0: stream-controller, slot 0.0 deg, scan", proc, 60)
+    finally:
+        code = ctrl_c(proc)
+    assert code == 0 and "Traceback" not in log.read_text(), log.read_text()
+
+
 def test_a_long_lockstep_trial_started_node_by_node_loses_nothing(workspace, tmp_path):
     """3000 steps under ros2 launch (which starts the nodes one by one): every message the
     simulator published, by its own count on /sim_world/published, is in the bag."""
