@@ -254,6 +254,20 @@ def test_a_node_that_fails_ends_the_launch_with_its_reason(workspace, tmp_path):
     assert not group_alive(proc.pid)
 
 
+def until_found(workspace: Path, env: dict, command: str) -> subprocess.CompletedProcess:
+    """A ros2 command on one node, again while it says the node is not found (up to 5 times):
+    discovery within --spin-time is not guaranteed on a loaded machine."""
+    for _ in range(5):
+        done = subprocess.run(
+            sourced(workspace, command), env=env, capture_output=True, text=True, timeout=60
+        )
+        if not any(
+            t in done.stdout + done.stderr for t in ("Unable to find node", "Node not found")
+        ):
+            break
+    return done
+
+
 def test_robot_launch_runs_one_controller_on_the_robots_topics(workspace, tmp_path):
     env = env_for(tmp_path)
     log = tmp_path / "launch.log"
@@ -266,18 +280,9 @@ def test_robot_launch_runs_one_controller_on_the_robots_topics(workspace, tmp_pa
     proc = start(sourced(workspace, cmd), tmp_path, env, log)
     try:
         wait_for(log, "stopping: scan (none yet)", proc, 60)  # the turtlebot3.yaml hold is 0.5 s
-        for _ in range(5):  # discovery within --spin-time is not guaranteed on a loaded machine
-            info = subprocess.run(
-                sourced(
-                    workspace, "ros2 node info --no-daemon --spin-time 3 /tb3/follower_controller"
-                ),
-                env=env,
-                capture_output=True,
-                text=True,
-                timeout=60,
-            )
-            if "Unable to find node" not in info.stdout + info.stderr:
-                break
+        info = until_found(
+            workspace, env, "ros2 node info --no-daemon --spin-time 3 /tb3/follower_controller"
+        )
         out = info.stdout
         assert "/tb3/base_scan: sensor_msgs/msg/LaserScan" in out, out + info.stderr
         assert "/wheel_odom: nav_msgs/msg/Odometry" in out, out
@@ -286,20 +291,11 @@ def test_robot_launch_runs_one_controller_on_the_robots_topics(workspace, tmp_pa
         assert "/radio/bearings: sensor_msgs/msg/PointCloud2" in out, out
         assert "/tb3/cmd_accel" in out, out
         for name, said in (("scan_frame_x_m", "0.2"), ("scan_frame_yaw_deg", "180.0")):
-            for _ in range(5):  # as node info: discovery may take more than one --spin-time
-                got = subprocess.run(
-                    sourced(
-                        workspace,
-                        "ros2 param get --no-daemon --spin-time 3 "
-                        f"/tb3/follower_controller {name}",
-                    ),
-                    env=env,
-                    capture_output=True,
-                    text=True,
-                    timeout=60,
-                )
-                if "Node not found" not in got.stdout + got.stderr:
-                    break
+            got = until_found(
+                workspace,
+                env,
+                f"ros2 param get --no-daemon --spin-time 3 /tb3/follower_controller {name}",
+            )
             assert got.stdout.strip() == f"Double value is: {said}", got.stdout + got.stderr
     finally:
         code = ctrl_c(proc)
