@@ -51,6 +51,10 @@ def index(text: str) -> int:
     return int(text)
 
 
+def boolean(text: str) -> bool:
+    return one_of("true", "false")(text) == "true"
+
+
 def number(text: str) -> float:
     try:
         return float(text)
@@ -70,7 +74,7 @@ PARAMETERS = [
     (
         "use_sim_time",
         "true: run on /clock (a simulator) instead of the wall clock",
-        one_of("true", "false"),
+        boolean,
     ),
 ]
 
@@ -85,8 +89,6 @@ def nodes(context) -> list[Node]:
                 values[name] = parse(text)
             except ValueError as exc:
                 raise ValueError(f"launch argument {name}:={text!r}: {exc}") from None
-    if "use_sim_time" in values:
-        values["use_sim_time"] = values["use_sim_time"] == "true"
     return [
         Node(
             package=PACKAGE,

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import math
 import re
+from collections import deque
 from typing import Callable
 
 import numpy as np
@@ -102,13 +103,13 @@ class StampPeriod:
     def __init__(self, n: int) -> None:
         self.n = n
         self.last_ns: int | None = None
-        self.intervals_s: list[float] = []
+        self.intervals_s: deque[float] = deque(maxlen=n)
 
     def add(self, t_ns: int) -> float | None:
         if self.last_ns is not None and t_ns <= self.last_ns:
             self.intervals_s.clear()
         elif self.last_ns is not None:
-            self.intervals_s = [*self.intervals_s[-(self.n - 1) :], (t_ns - self.last_ns) * 1e-9]
+            self.intervals_s.append((t_ns - self.last_ns) * 1e-9)
         self.last_ns = t_ns
         return float(np.median(self.intervals_s)) if len(self.intervals_s) == self.n else None
 
