@@ -170,7 +170,7 @@ class DDPGConfig:
         10**9,
     )
     residual_penalty: float = spec(
-        0.3,
+        3.0,
         "Actor loss + this x mean squared residual tanh(z): stay near the base "
         "controller unless the critic clearly prefers otherwise",
         0.0,
